@@ -1,0 +1,100 @@
+// PoseDetector: pose_detection.tflite on our TfliteExecutor, with MediaPipe's pre- and
+// post-processing (blazepose_detector.hpp).
+#include <cstring>
+
+#include "oad2d/core/error.hpp"
+#include "oad2d/vision/blazepose_detector.hpp"
+#include "oad2d/vision/image_ops.hpp"
+#include "oad2d/vision/model_paths.hpp"
+#include "oad2d/vision/tflite_executor.hpp"
+
+namespace oad2d::vision {
+namespace {
+
+constexpr int kInputSize = 224;
+
+// The output whose shape is (1, boxes, k) for the given k.
+int find_output(const std::vector<TfliteTensorInfo>& outs, std::int64_t boxes, std::int64_t k) {
+  for (std::size_t i = 0; i < outs.size(); ++i) {
+    const auto& s = outs[i].shape;
+    if (s.size() == 3 && s[0] == 1 && s[1] == boxes && s[2] == k) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+}  // namespace
+
+struct PoseDetector::Impl {
+  std::unique_ptr<TfliteExecutor> exec;
+  int boxes_output = -1, scores_output = -1;
+  DetectionDecodeOptions decode;
+};
+
+PoseDetector::PoseDetector(const PoseDetectorOptions& options)
+    : options_(options), impl_(std::make_unique<Impl>()) {
+  model_path_ = options.model_path.empty() ? pose_detector_model_path() : options.model_path;
+  const TfliteModel model = load_tflite_file(model_path_);
+  impl_->exec = std::make_unique<TfliteExecutor>(model);
+  const auto& ins = impl_->exec->inputs();
+  if (ins.size() != 1 || ins[0].shape != std::vector<std::int64_t>{1, kInputSize, kInputSize, 3})
+    throw InputError(model_path_, "not a BlazePose detector: expected one (1, 224, 224, 3) input");
+  anchors_ = ssd_anchors();
+  const auto n = static_cast<std::int64_t>(anchors_.size());
+  impl_->boxes_output = find_output(impl_->exec->outputs(), n, 12);
+  impl_->scores_output = find_output(impl_->exec->outputs(), n, 1);
+  if (impl_->boxes_output < 0 || impl_->scores_output < 0)
+    throw InputError(model_path_, "not a BlazePose detector: expected (1, " + std::to_string(n) +
+                                      ", 12) and (1, " + std::to_string(n) + ", 1) outputs");
+  impl_->decode.num_boxes = static_cast<int>(n);
+  impl_->decode.min_score_thresh = options.min_score;
+}
+
+PoseDetector::~PoseDetector() = default;
+PoseDetector::PoseDetector(PoseDetector&&) noexcept = default;
+PoseDetector& PoseDetector::operator=(PoseDetector&&) noexcept = default;
+
+std::vector<Detection> PoseDetector::run(const cv::Mat& bgr) const {
+  if (bgr.empty() || bgr.type() != CV_8UC3) throw UsageError("PoseDetector: expected a CV_8UC3 image");
+  // MediaPipe's ImageToTensor with keep_aspect_ratio: the whole image as ROI, widened to the
+  // square tensor aspect, sampled with warpAffine (bilinear, zero border).
+  const int side = std::max(bgr.cols, bgr.rows);
+  RotatedRoi roi;
+  roi.center = {bgr.cols / 2.0f - 0.5f, bgr.rows / 2.0f - 0.5f};
+  roi.size = cv::Size2f(static_cast<float>(side), static_cast<float>(side));
+  const TransformedImage crop =
+      crop_rotated(bgr, roi, {kInputSize, kInputSize}, cv::BORDER_CONSTANT, cv::Scalar());
+  const cv::Mat input = to_float_rgb(crop.image, -1.0f, 1.0f);
+  Array a(DType::Float32, {1, kInputSize, kInputSize, 3});
+  std::memcpy(a.raw(), input.ptr<float>(), a.nbytes());
+  const std::vector<Array> out = impl_->exec->run({a});
+  const Array& boxes = out.at(impl_->boxes_output);
+  const Array& scores = out.at(impl_->scores_output);
+  std::vector<Detection> dets =
+      decode_detections(boxes.data<float>(), scores.data<float>(), anchors_, impl_->decode);
+  dets = weighted_nms(dets, options_.nms_threshold, options_.max_detections);
+  remove_letterbox(dets, letterbox_padding(bgr.cols, bgr.rows, kInputSize, kInputSize));
+  return dets;
+}
+
+std::vector<Detection> PoseDetector::detect(const cv::Mat& bgr) const { return run(bgr); }
+
+std::vector<Detection> PoseDetector::detect_in_region(const cv::Mat& bgr, cv::Rect region) const {
+  region &= cv::Rect(0, 0, bgr.cols, bgr.rows);
+  if (region.empty()) return {};
+  std::vector<Detection> dets = run(bgr(region));
+  // Region-normalised → image-normalised.
+  const float sx = static_cast<float>(region.width) / bgr.cols;
+  const float sy = static_cast<float>(region.height) / bgr.rows;
+  const float ox = static_cast<float>(region.x) / bgr.cols;
+  const float oy = static_cast<float>(region.y) / bgr.rows;
+  for (auto& d : dets) {
+    d.xmin = d.xmin * sx + ox;
+    d.ymin = d.ymin * sy + oy;
+    d.width *= sx;
+    d.height *= sy;
+    for (auto& k : d.keypoints) k = {k.x * sx + ox, k.y * sy + oy};
+  }
+  return dets;
+}
+
+}  // namespace oad2d::vision

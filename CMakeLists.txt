@@ -35,6 +35,9 @@ find_package(CLI11 REQUIRED)
 # inside the .cpp files of the modules that run networks (nn, vision, ...).
 find_package(Torch REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video optflow)
+# cpp-httplib (Debian's libcpp-httplib-dev, compiled with OpenSSL): the LLM client in detect/.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 # Public headers are included as <oad2d/module/header.hpp> both in the source tree and once
 # installed. The sources live in src/<module>/ (DESIGN.md §2); the committed link
@@ -59,6 +62,11 @@ oad2d_module(nn DEPS oad2d_core torch)
 oad2d_module(tokens DEPS oad2d_core oad2d_motion oad2d_datasets oad2d_nn)
 oad2d_module(language DEPS oad2d_core oad2d_datasets oad2d_nn oad2d_tokens)
 oad2d_module(vision DEPS oad2d_core oad2d_skeleton oad2d_nn ${OpenCV_LIBS})
+oad2d_module(trajectory DEPS oad2d_core oad2d_skeleton oad2d_motion oad2d_nn)
+oad2d_module(detect DEPS oad2d_core oad2d_eval oad2d_motion oad2d_datasets oad2d_nn
+  oad2d_tokens oad2d_language PkgConfig::HTTPLIB)
+oad2d_module(pipeline DEPS oad2d_core oad2d_skeleton oad2d_motion oad2d_vision
+  oad2d_trajectory oad2d_tokens oad2d_language oad2d_detect)
 if(TARGET oad2d_vision)
   # Where vision/model_paths.cpp looks for the MediaPipe models after $OAD2D_MODEL_DIR.
   set_property(SOURCE src/vision/model_paths.cpp APPEND PROPERTY COMPILE_DEFINITIONS

@@ -10,6 +10,11 @@
 //                              windows in one padded batch (natural lengths, default model when
 //                              models/m2t/model.pt exists, else random weights)
 //   TrainStep                  one AdamW step on 64 captions (cpu preset)
+//   Describe/{1,32}            end to end (Describer, describer.hpp): 32 windows of 4 s of
+//                              raw features → VQ-VAE tokens → greedy text, one window per
+//                              batch vs 32; the shipped models/m2t + models/vqvae (skipped
+//                              when absent); features are the VQ-VAE's decoding of random
+//                              tokens, so they look like motion to the tokenizer
 // Models use the "cpu" preset (d_model 128, 2+2 layers, FFN 512) with K = 512 codes and a
 // 300-word vocabulary; weights are random except where stated.
 #include <benchmark/benchmark.h>
@@ -17,10 +22,12 @@
 #include <filesystem>
 #include <random>
 
+#include "oad2d/language/describer.hpp"
 #include "oad2d/language/m2t_net.hpp"
 #include "oad2d/language/m2t_tasks.hpp"
 #include "oad2d/language/m2t_train.hpp"
 #include "oad2d/nn/runtime.hpp"
+#include "oad2d/tokens/vqvae.hpp"
 
 namespace lang = oad2d::language;
 
@@ -165,6 +172,24 @@ void BM_TrainStep(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(lang::fit_m2t(m, samples, {}, t));
 }
 
+void BM_Describe(benchmark::State& state) {
+  oad2d::nn::configure_torch_threads();
+  if (!std::filesystem::exists("models/m2t/model.pt") || !std::filesystem::exists("models/vqvae/model.pt")) {
+    state.SkipWithError("needs models/m2t and models/vqvae (run from the repository root)");
+    return;
+  }
+  auto d = lang::Describer::load("models/m2t", "models/vqvae");
+  d.set_batch_size(static_cast<int>(state.range(0)));
+  // 32 windows of 80 rows (4 s) side by side: 2560 rows decoded from random tokens.
+  std::mt19937_64 r(9);
+  std::vector<std::int32_t> tok;
+  for (int i = 0; i < 32 * 80 / d.frames_per_token(); ++i)
+    tok.push_back(static_cast<std::int32_t>(r() % static_cast<std::uint64_t>(d.vqvae().codebook_size())));
+  const auto features = d.vqvae().decode(tok);
+  for (auto _ : state) benchmark::DoNotOptimize(d.describe(features, 4.0, 4.0));
+  state.counters["clips/s"] = benchmark::Counter(32, benchmark::Counter::kIsIterationInvariantRate);
+}
+
 }  // namespace
 
 BENCHMARK(BM_Decode_Cached)->Unit(benchmark::kMillisecond);
@@ -173,3 +198,4 @@ BENCHMARK(BM_DecoderLayerStep_Cached)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DecoderLayerStep_Recompute)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_GreedyBatch)->Arg(1)->Arg(32)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TrainStep)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Describe)->Arg(1)->Arg(32)->Unit(benchmark::kMillisecond);

@@ -19,7 +19,9 @@
 // Environment: OAD2D_BENCH_FRAMES (end-to-end clip length, default 120),
 //              OAD2D_BENCH_OCC_FRAMES (occlusion clip length, default 200),
 //              OAD2D_BENCH_THREADS (network threads, default 2),
-//              OAD2D_BENCH_OCC_DUMP (folder: write the three runs' landmarks and the occluders).
+//              OAD2D_BENCH_OCC_DUMP (folder: write the three runs' landmarks and the occluders),
+//              OAD2D_BENCH_OCC_VIDEO (the occlusion clip, default vtest.avi),
+//              OAD2D_BENCH_OCC_MODEL (lite|full|heavy, default full).
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -82,7 +84,6 @@ void BM_PoseLandmark(benchmark::State& state) {
   ov::PoseLandmarkModelOptions o;
   o.complexity = static_cast<ov::PoseModelComplexity>(state.range(0));
   ov::PoseLandmarkModel model(o);
-  // After the model: the executor sets all cores when it is built.
   oad2d::nn::configure_torch_threads(bench_threads());
   cv::Mat img(480, 640, CV_8UC3);
   cv::randu(img, 0, 255);
@@ -170,12 +171,17 @@ BENCHMARK(BM_PoseEndToEnd)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(
 
 void BM_OcclusionCompletion(benchmark::State& state) {
   if (!models_present(state)) return;
-  if (!std::filesystem::exists(kVtest)) {
-    state.SkipWithError("vtest.avi not installed (opencv-doc)");
+  const char* video_env = std::getenv("OAD2D_BENCH_OCC_VIDEO");
+  const std::string video = video_env && *video_env ? video_env : kVtest;
+  if (!std::filesystem::exists(video)) {
+    state.SkipWithError((video + " not found (vtest.avi: opencv-doc)").c_str());
     return;
   }
   oad2d::nn::configure_torch_threads(bench_threads());
   const int frames = env_int("OAD2D_BENCH_OCC_FRAMES", 200);
+  const char* model_env = std::getenv("OAD2D_BENCH_OCC_MODEL");
+  const ov::PoseModelComplexity model =
+      model_env && *model_env ? ov::parse_pose_model_complexity(model_env) : ov::PoseModelComplexity::Full;
   ov::OcclusionErrorStats with, without, clean_with;
   std::int64_t clean_people = 0, clean_records = 0;
   double false_inferred = 0;  // visible joints of the clean video that completion flagged
@@ -183,7 +189,8 @@ void BM_OcclusionCompletion(benchmark::State& state) {
     auto run = [&](bool complete, const ov::OccluderPlan* plan) {
       std::vector<ov::PoseRecord> records;
       ov::PoseVideoOptions o;
-      o.input = kVtest;
+      o.input = video;
+      o.model = model;
       o.max_frames = frames;
       o.progress = false;
       o.records_out = &records;
@@ -245,6 +252,7 @@ void BM_OcclusionCompletion(benchmark::State& state) {
   state.counters["flow_all_joints_px"] = with.all_joints_mean_px;
   state.counters["raw_all_joints_px"] = without.all_joints_mean_px;
   state.counters["load1"] = load1();
+  state.SetLabel(std::filesystem::path(video).filename().string() + " " + ov::pose_model_complexity_name(model));
 }
 BENCHMARK(BM_OcclusionCompletion)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 

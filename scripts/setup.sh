@@ -14,9 +14,10 @@ packages=(
   libtorch-dev libopenblas0-pthread
   libopencv-dev libopencv-contrib-dev
   libeigen3-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
+  libcpp-httplib-dev libssl-dev
   libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev
   opencv-doc
-  python3 python3-numpy python3-sklearn
+  python3 python3-numpy python3-sklearn python3-jsonschema
 )
 
 # npm fetches the pretrained pose models. Debian's nodejs/npm only where no node is installed

@@ -45,7 +45,35 @@ VQ_THREADS=1
 # cosine decay to 5 %, label smoothing 0.1, token dropping 0.1, batch 64, 30 epochs; trained on
 # the default VQ-VAE's tokens of the same corpus (cached outside models/). The paper's
 # configuration is --preset paper (TM2T: 4+4 layers, d_model 512, 8 heads, FFN 2048).
+# One torch thread, as for the VQ-VAE: measured on the loaded machine, an epoch took 41 s with
+# one thread and over 60 s with two (docs/models.md); the count is part of the reproducibility.
 M2T_EPOCHS="${M2T_EPOCHS:-30}"
+M2T_THREADS=1
 "$OAD2D" train-m2t --data "$CORPUS" --vqvae "$ROOT/models/vqvae" --out "$ROOT/models/m2t" \
-  --preset cpu --epochs "$M2T_EPOCHS" --seed 1234 --threads "$THREADS" \
+  --preset cpu --epochs "$M2T_EPOCHS" --seed 1234 --threads "$M2T_THREADS" \
   --token-cache "$WORK/m2t-motion-tokens.json" --resume
+
+# ==== global trajectory CVAE → models/trajectory ============================================
+# ---- trajectory section (trajectory/ helper) -------------------------------------------------
+# GLAMR-style CVAE (docs/trajectory.md): BiGRU context (96 per direction), latent 16, per-frame
+# MLP decoder of the ego-centric trajectory; 20 epochs of 64-frame windows, batch 32, Adam 2e-3,
+# KL weight 1e-3; one torch thread (as the VQ-VAE, for speed on the shared machine and
+# reproducibility). meta.json gets the held-out metrics with and without simulated image cues.
+"$OAD2D" train-trajectory --data "$CORPUS" --out "$ROOT/models/trajectory" --epochs 20 --seed 1234 \
+  --threads 1 --resume
+
+# ==== abnormal-behaviour detectors → models/detector-text, models/detector-visual ===========
+# ---- detector section (detect/ helper) -------------------------------------------------------
+# Both embedded classifiers of `oad2d detect` (docs/detection.md). Windows of 4 s every 2 s
+# (the detector's own cut), labelled from the corpus segments. The text classifier (TF-IDF word
+# 1–2-grams + multinomial logistic regression, temperature-calibrated on val) is trained on the
+# descriptions that the default M2T model above GENERATES for the training windows, so that
+# training and run time see the same describer, plus the corpus captions ("mixed": better on
+# val than generated only). The visual baseline is a temporal CNN (width 96,
+# 3 layers) over the window's features without the IK rotations, 40 epochs with speed, posture
+# and noise augmentation. One torch thread, as above (reproducibility and speed on 2 cores).
+DETECT_THREADS=1
+"$OAD2D" train-detector --data "$CORPUS" --m2t "$ROOT/models/m2t" --vqvae "$ROOT/models/vqvae" \
+  --text-out "$ROOT/models/detector-text" --visual-out "$ROOT/models/detector-visual" \
+  --descriptions mixed --pose-jitter 0.5 --noise 0.15 --seed 1 --threads "$DETECT_THREADS" \
+  > "$WORK/detector.json"

@@ -504,6 +504,15 @@ Hypothesis M2TModel::describe(const std::vector<int>& codes, const DecodeOptions
 
 std::vector<std::vector<int>> M2TModel::greedy_batch(const std::vector<std::vector<int>>& codes,
                                                      const DecodeOptions& o) const {
+  auto hyps = greedy_batch_hypotheses(codes, o);
+  std::vector<std::vector<int>> out;
+  out.reserve(hyps.size());
+  for (auto& h : hyps) out.push_back(std::move(h.tokens));
+  return out;
+}
+
+std::vector<Hypothesis> M2TModel::greedy_batch_hypotheses(const std::vector<std::vector<int>>& codes,
+                                                          const DecodeOptions& o) const {
   if (codes.empty()) return {};
   if (o.max_len > impl_->config.max_text_len || o.max_len < 1)
     throw UsageError("M2T: max_len must be in [1, max_text_len]");
@@ -517,7 +526,7 @@ std::vector<std::vector<int>> M2TModel::greedy_batch(const std::vector<std::vect
   auto tokens = torch::full({b}, Vocabulary::kSos, torch::kInt64);
   std::vector<char> done(codes.size(), 0);
   std::size_t n_done = 0;
-  std::vector<std::vector<int>> out(codes.size());
+  std::vector<Hypothesis> out(codes.size());
   for (int len = 0; len < o.max_len; ++len) {
     auto logp = torch::log_softmax(net->step(tokens, len, cache, enc.memory_mask), -1);
     for (int banned : o.banned)
@@ -525,14 +534,18 @@ std::vector<std::vector<int>> M2TModel::greedy_batch(const std::vector<std::vect
     if (len < o.min_len) logp.select(1, o.eos).fill_(neg_inf);
     tokens = logp.argmax(1);
     auto acc = tokens.accessor<int64_t, 1>();
+    auto val = logp.gather(1, tokens.unsqueeze(1)).squeeze(1).contiguous();
+    auto vacc = val.accessor<float, 1>();
     for (int64_t r = 0; r < b; ++r) {
       const auto i = static_cast<std::size_t>(r);
       if (done[i]) continue;
-      out[i].push_back(static_cast<int>(acc[r]));
-      if (acc[r] == o.eos) done[i] = 1, ++n_done;
+      out[i].tokens.push_back(static_cast<int>(acc[r]));
+      out[i].log_prob += vacc[r];  // summed in double, as greedy_decode does
+      if (acc[r] == o.eos) done[i] = 1, out[i].finished = true, ++n_done;
     }
     if (n_done == out.size()) break;
   }
+  for (auto& h : out) h.score = h.log_prob / gnmt_length_penalty(static_cast<int>(h.tokens.size()), o.length_penalty);
   return out;
 }
 

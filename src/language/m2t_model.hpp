@@ -108,6 +108,10 @@ class M2TModel {
   // including <eos>. Same result as describe() with greedy options, to float round-off.
   std::vector<std::vector<int>> greedy_batch(const std::vector<std::vector<int>>& codes,
                                              const DecodeOptions& options) const;
+  // The same, as Hypotheses filled like greedy_decode fills them (summed log-probability,
+  // score = log_prob / lp(n, options.length_penalty), finished = ended with <eos>).
+  std::vector<Hypothesis> greedy_batch_hypotheses(const std::vector<std::vector<int>>& codes,
+                                                  const DecodeOptions& options) const;
 
   // Word ids → words (up to <eos>) → readable sentence (detokenize.hpp).
   std::vector<std::string> words(const std::vector<int>& ids) const;

@@ -18,6 +18,7 @@
 #include "oad2d/core/progress.hpp"
 #include "oad2d/datasets/humanml3d_dataset.hpp"
 #include "oad2d/datasets/load_motion.hpp"
+#include "oad2d/language/describer.hpp"
 #include "oad2d/language/text_metrics.hpp"
 #include "oad2d/language/word_vectors.hpp"
 #include "oad2d/motion/humanml3d_io.hpp"
@@ -452,44 +453,33 @@ std::int64_t seconds_to_rows(double s) { return static_cast<std::int64_t>(std::l
 }  // namespace
 
 nlohmann::ordered_json describe_motion(const DescribeTask& t) {
-  if (!(t.window <= 0 || std::isfinite(t.window))) throw UsageError("describe: --window must be a number");
+  if (!std::isfinite(t.window)) throw UsageError("describe: --window must be a number");
+  if (!std::isfinite(t.stride)) throw UsageError("describe: --stride must be a number");
   if (t.window > 0 && seconds_to_rows(t.window) < 1) throw UsageError("describe: --window is shorter than one frame");
   if (t.stride > 0 && seconds_to_rows(t.stride) < 1) throw UsageError("describe: --stride is shorter than one frame");
   if (t.beam < 1) throw UsageError("describe: --beam must be >= 1");
+  if (!(t.length_penalty >= 0)) throw UsageError("describe: --length-penalty must be >= 0");
   const std::string m2t_dir = t.m2t_dir.empty() ? default_model_dir("m2t") : t.m2t_dir;
   const std::string vq_dir = t.vqvae_dir.empty() ? default_model_dir("vqvae") : t.vqvae_dir;
   const MotionFeatures mf = read_motion_features(t.in);
-  const auto vq = tokens::VqVaeModel::load(vq_dir);
-  const std::string m2t_file = (fs::path(m2t_dir) / "model.pt").string();
-  if (!fs::exists(m2t_file)) throw InputError(m2t_file, "no M2T model here (train one with oad2d train-m2t)");
-  const auto model = M2TModel::load(m2t_file);
-  if (model.config().motion_codes != vq.codebook_size())
-    throw InputError(m2t_file, "M2T model expects " + std::to_string(model.config().motion_codes) +
-                                   " motion codes, the VQ-VAE in " + vq_dir + " has " +
-                                   std::to_string(vq.codebook_size()));
-  DecodeOptions d = model.default_decode_options();
-  d.beam = t.beam;
-  d.length_penalty = t.length_penalty;
+  const Describer describer = Describer::load(m2t_dir, vq_dir);
 
-  const std::int64_t rows = mf.features.frames;
-  const auto plan = plan_describe_windows(rows, t.window > 0 ? seconds_to_rows(t.window) : 0,
-                                          t.stride > 0 ? seconds_to_rows(t.stride) : 0, vq.frames_per_token());
-  nlohmann::ordered_json windows = nlohmann::ordered_json::array();
-  for (const auto& [begin, end] : plan) {
-    std::vector<int> codes;
-    try {
-      codes = to_int(vq.encode(datasets::slice_frames(mf.features, {begin, end})));
-    } catch (const InputError& e) {
-      throw InputError(t.in, e.what());
-    }
-    const Hypothesis h = model.describe(codes, d);
-    windows.push_back({{"start_s", begin / kFps},
-                       {"end_s", end / kFps},
-                       {"text", model.readable(h.tokens)},
-                       {"words", model.words(h.tokens)},
-                       {"tokens", codes},
-                       {"log_prob", h.log_prob}});
+  std::vector<WindowDescription> described;
+  try {
+    described = describer.describe(mf.features, t.window, t.stride, t.beam, t.length_penalty);
+  } catch (const InputError& e) {
+    throw InputError(t.in, e.what());  // bad rows of this motion file
   }
+  nlohmann::ordered_json windows = nlohmann::ordered_json::array();
+  for (const auto& w : described)
+    windows.push_back({{"start_s", w.start_s},
+                       {"end_s", w.end_s},
+                       {"text", w.text},
+                       {"words", w.words},
+                       {"tokens", w.tokens},
+                       {"log_prob", w.log_prob}});
+  const std::int64_t rows = mf.features.frames;
+  const auto identity = describer.identity_json();
   nlohmann::ordered_json j;
   j["input"] = t.in;
   j["kind"] = mf.kind;
@@ -499,8 +489,13 @@ nlohmann::ordered_json describe_motion(const DescribeTask& t) {
   j["window_s"] = t.window;
   j["stride_s"] = t.stride > 0 ? t.stride : t.window;
   j["windows"] = windows;
-  j["model"] = {{"m2t", m2t_dir}, {"vqvae", vq_dir}, {"beam", t.beam}, {"length_penalty", t.length_penalty}};
-  j["seed"] = model.file_info().value("seed", nlohmann::json(nullptr));
+  j["model"] = {{"m2t", m2t_dir},
+                {"vqvae", vq_dir},
+                {"beam", t.beam},
+                {"length_penalty", t.length_penalty},
+                {"m2t_file", {{"bytes", identity["m2t"]["bytes"]}, {"crc32", identity["m2t"]["crc32"]}}},
+                {"vqvae_file", {{"bytes", identity["vqvae"]["bytes"]}, {"crc32", identity["vqvae"]["crc32"]}}}};
+  j["seed"] = identity["m2t_seed"];
   return j;
 }
 

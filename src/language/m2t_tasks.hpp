@@ -161,9 +161,12 @@ struct DescribeTask {
 std::vector<std::pair<std::int64_t, std::int64_t>> plan_describe_windows(std::int64_t rows, std::int64_t window,
                                                                          std::int64_t stride, std::int64_t min_rows);
 
+// Reads the motion file and runs Describer (describer.hpp) over it — the same code path the
+// pipeline uses.
 // Result: {"input", "kind", "fps": 20, "rows", "duration_s", "window_s", "stride_s",
 //          "windows": [{"start_s", "end_s", "text", "words", "tokens", "log_prob"}, ...],
-//          "model": {"m2t", "vqvae", "beam", "length_penalty"}, "seed"}.
+//          "model": {"m2t", "vqvae", "beam", "length_penalty", "m2t_file": {"bytes", "crc32"},
+//                    "vqvae_file": {"bytes", "crc32"}}, "seed"}.
 // Times are feature rows / 20 fps (a joints file of T frames has T−1 rows).
 nlohmann::ordered_json describe_motion(const DescribeTask& task);
 

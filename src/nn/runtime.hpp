@@ -11,5 +11,8 @@ namespace oad2d::nn {
 // the first network runs.
 int configure_torch_threads(int threads = 0);
 int torch_threads();
+// configure_torch_threads() unless it was called before (by anyone): what libraries call at
+// construction, so that a caller's explicit count (--threads) is kept.
+int ensure_torch_threads();
 
 }  // namespace oad2d::nn

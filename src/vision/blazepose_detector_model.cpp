@@ -32,8 +32,10 @@ struct PoseDetector::Impl {
 
 PoseDetector::PoseDetector(const PoseDetectorOptions& options)
     : options_(options), impl_(std::make_unique<Impl>()) {
+  // The packaged detector comes out of the packed assets by its name (model_paths.hpp).
   model_path_ = options.model_path.empty() ? pose_detector_model_path() : options.model_path;
-  const TfliteModel model = load_tflite_file(model_path_);
+  const TfliteModel model =
+      options.model_path.empty() ? load_pose_detector_model() : load_tflite_file(model_path_);
   impl_->exec = std::make_unique<TfliteExecutor>(model);
   const auto& ins = impl_->exec->inputs();
   if (ins.size() != 1 || ins[0].shape != std::vector<std::int64_t>{1, kInputSize, kInputSize, 3})

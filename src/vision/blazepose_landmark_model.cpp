@@ -31,12 +31,13 @@ PoseLandmarkModel::PoseLandmarkModel(const PoseLandmarkModelOptions& options)
   model_path_ = options.model_path.empty()
                     ? pose_landmark_model_path(pose_model_complexity_name(options.complexity))
                     : options.model_path;
-  const TfliteModel model = load_tflite_file(model_path_);
-  impl_->exec = std::make_unique<TfliteExecutor>(model);
-  const auto& ins = impl_->exec->inputs();
+  const TfliteModel model = options.model_path.empty()
+                                ? load_pose_landmark_model(static_cast<int>(options.complexity))
+                                : load_tflite_file(model_path_);
+  const auto ins = model.inputs();
   if (ins.size() != 1 || ins[0].shape != std::vector<std::int64_t>{1, kIn, kIn, 3})
     throw InputError(model_path_, "not a BlazePose landmark model: expected one (1, 256, 256, 3) input");
-  const auto& outs = impl_->exec->outputs();
+  const auto outs = model.outputs();
   const std::int64_t n = kPoseModelLandmarkCount;
   impl_->landmarks = find_output(outs, {1, 5 * n});
   impl_->flag = find_output(outs, {1, 1});
@@ -52,6 +53,11 @@ PoseLandmarkModel::PoseLandmarkModel(const PoseLandmarkModelOptions& options)
   if (impl_->landmarks < 0 || impl_->flag < 0 || impl_->world < 0)
     throw InputError(model_path_, "not a BlazePose landmark model: expected (1, 195), (1, 1) and "
                                   "(1, 117) outputs");
+  // Only what run() reads: the segmentation decoder (256×256) is a third of the model's time.
+  TfliteExecutorOptions eo;
+  eo.outputs = {impl_->landmarks, impl_->flag, impl_->world};
+  if (options.refine_with_heatmap && impl_->heatmap >= 0) eo.outputs.push_back(impl_->heatmap);
+  impl_->exec = std::make_unique<TfliteExecutor>(model, eo);
 }
 
 PoseLandmarkModel::~PoseLandmarkModel() = default;

@@ -129,7 +129,11 @@ void OcclusionCompleter::check_appearance(const std::vector<cv::Point3f>& points
   const int J = static_cast<int>(points.size());
   if (static_cast<int>(templates_.size()) != J) templates_.assign(J, cv::Mat());
   const float size = prev_.empty() ? 0.0f : person_size();
-  const int r = std::clamp(static_cast<int>(std::lround(0.03f * size)), 2, 8);
+  const int r0 = static_cast<int>(std::lround(0.03f * size));
+  // Small people: a patch of a few pixels is texture noise, and the check then hides more
+  // visible joints than occluders (OcclusionOptions::appearance_min_radius).
+  if (r0 < options_.appearance_min_radius) return;
+  const int r = std::clamp(r0, 2, 8);
   const cv::Size patch_size(2 * r + 1, 2 * r + 1);
   // The joint may sit a pixel or two off where it sat: search a window around it.
   const int m = std::max(1, r / 2);

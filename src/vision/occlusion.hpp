@@ -26,7 +26,8 @@
 //
 // Appearance check (when the grey frame is given): BlazePose often still calls a joint
 // visible when something has moved in front of it. Each trusted joint keeps a template, the
-// (2r+1)² grey patch around it (r = 3 % of the person's size, 2..8 px), updated as an EMA
+// (2r+1)² grey patch around it (r = 3 % of the person's size, up to 8 px; people for whom r
+// would be under appearance_min_radius are not checked), updated as an EMA
 // while it stays consistent; a joint whose best match within ±r/2 px of its position differs
 // from the template by more than `appearance_threshold` grey levels (RMS) is treated as
 // hidden whatever its visibility. Comparing with the template, not with the previous frame, keeps an occluder
@@ -54,6 +55,10 @@ struct OcclusionOptions {
   int flow_iterations = 5;
   bool appearance_check = true;
   float appearance_threshold = 40.0f; // RMS patch − template at the best shift, grey levels
+  // The patch radius is 3 % of the person's size (box diagonal), at most 8 px; below this
+  // radius (people under ~117 px) the check is skipped: on vtest.avi's 50–100 px people it
+  // hid 33 % of the joints the model saw, and the occlusion benchmark improved without it.
+  int appearance_min_radius = 4;
   float template_ema = 0.2f;          // weight of the newest trusted patch
 };
 

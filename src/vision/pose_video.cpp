@@ -13,8 +13,8 @@
 
 #include "oad2d/core/error.hpp"
 #include "oad2d/core/progress.hpp"
-#include "oad2d/nn/runtime.hpp"
 #include "oad2d/vision/overlay.hpp"
+#include "oad2d/vision/pose_stream.hpp"
 
 namespace oad2d::vision {
 namespace {
@@ -22,22 +22,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-PoseRecord to_record(const TrackedPerson& p, const Frame& f) {
-  PoseRecord r;
-  r.frame_index = f.index;
-  r.time_s = f.timestamp;
-  r.person_id = p.id;
-  r.observed = p.observed;
-  r.score = p.observed ? p.pose.score : 0.0f;
-  r.image = p.pose.image;
-  r.world = p.pose.world;
-  r.visibility = p.pose.visibility;
-  r.presence = p.pose.presence;
-  r.confidence = p.confidence;
-  r.inferred = p.inferred;
-  return r;
 }
 
 cv::Scalar id_color(int id) {
@@ -54,10 +38,10 @@ cv::Mat overlay_frame(const Frame& frame, const std::vector<TrackedPerson>& peop
   char text[96];
   std::snprintf(text, sizeof text, "frame %lld  t=%.2fs  people %zu",
                 static_cast<long long>(frame.index), frame.timestamp, people.size());
-  draw_label(canvas, text, {4, 4});
+  // The frame line is the left half's title (a separate label would sit under it).
   cv::Mat panel;
-  if (flow && !flow->empty()) panel = flow_panel(canvas, *flow, "pose", 0.f);
-  else panel = side_by_side(canvas, cv::Mat::zeros(canvas.size(), CV_8UC3), "pose", "no flow");
+  if (flow && !flow->empty()) panel = flow_panel(canvas, *flow, text, 0.f);
+  else panel = side_by_side(canvas, cv::Mat::zeros(canvas.size(), CV_8UC3), text, "no flow");
   if (max_width > 0 && panel.cols > max_width) {
     const double s = static_cast<double>(max_width) / panel.cols;
     cv::resize(panel, panel, cv::Size(max_width, std::max(1, static_cast<int>(panel.rows * s + 0.5))),
@@ -65,12 +49,6 @@ cv::Mat overlay_frame(const Frame& frame, const std::vector<TrackedPerson>& peop
   }
   // Even sizes keep every codec happy.
   return panel(cv::Rect(0, 0, panel.cols & ~1, panel.rows & ~1)).clone();
-}
-
-bool want_proposals(ProposalMode m, cv::Size size) {
-  if (m == ProposalMode::On) return true;
-  if (m == ProposalMode::Off) return false;
-  return std::max(size.width, size.height) >= 640;
 }
 
 }  // namespace
@@ -116,26 +94,10 @@ PoseVideoSummary run_pose_video(const PoseVideoOptions& o) {
   const auto t0 = Clock::now();
   PoseVideoSummary s;
   VideoReader reader(o.input, o.reader);  // InputError naming the input when unreadable
-
-  PoseDetectorOptions dopt;
-  dopt.model_path = o.detector_model;
-  dopt.min_score = o.detector_min_score;
-  PoseDetector detector(dopt);
-  PoseLandmarkModelOptions lopt;
-  lopt.model_path = o.landmark_model;
-  lopt.complexity = o.model;
-  PoseLandmarkModel landmarks(lopt);
-  // The executors configure all cores when they are built; a requested count goes after.
-  if (o.threads > 0) nn::configure_torch_threads(o.threads);
-  s.threads = nn::torch_threads();
-  s.detector_model = detector.model_path();
-  s.landmark_model = landmarks.model_path();
-
-  PoseTrackerOptions topt = o.tracker;
-  topt.use_proposals = want_proposals(o.proposals, reader.size());
-  s.proposals = topt.use_proposals;
-  PoseTracker tracker(detector, landmarks, topt);
-  FlowEstimator flow_estimator(o.flow);
+  PoseStream stream(o);                   // the models (and the thread count)
+  s.threads = stream.threads();
+  s.detector_model = stream.detector_model();
+  s.landmark_model = stream.landmark_model();
 
   const bool files = !o.out_dir.empty();
   std::unique_ptr<VideoWriter> video;
@@ -162,29 +124,21 @@ PoseVideoSummary run_pose_video(const PoseVideoOptions& o) {
   info.fps = reader.fps();
   std::set<int> ids;
 
-  Frame frame, prev;
+  Frame frame;
   while ((o.max_frames < 0 || s.frames < o.max_frames) && reader.next(frame)) {
     if (o.frame_hook) o.frame_hook(frame);
-    FlowField flow;
-    if (o.flow_enabled && !prev.empty()) {
-      const auto tf = Clock::now();
-      flow = flow_estimator.backward(frame.image, prev.image);
-      s.flow_seconds += since(tf);
-    }
-    const auto tm = Clock::now();
-    const std::vector<TrackedPerson> people = tracker.process(frame, flow.empty() ? nullptr : &flow);
-    s.model_seconds += since(tm);
-    for (const auto& p : people) {
-      records.push_back(to_record(p, frame));
+    const PoseFrameResult r = stream.push(frame);
+    for (const auto& p : r.people) {
       ids.insert(p.id);
       if (!p.observed) ++s.propagated_poses;
       for (auto f : p.inferred) s.inferred_joints += f ? 1 : 0;
     }
+    for (auto& rec : r.records()) records.push_back(std::move(rec));
     info.frames.emplace_back(frame.index, frame.timestamp);
     const bool png = files && o.png_every > 0 && s.frames % o.png_every == 0;
     if (video || png) {
-      const cv::Mat panel = overlay_frame(frame, people, flow.empty() ? nullptr : &flow,
-                                          tracker.last_proposals(), o.overlay_max_width);
+      const cv::Mat panel = overlay_frame(frame, r.people, r.flow.empty() ? nullptr : &r.flow,
+                                          r.proposals, o.overlay_max_width);
       if (video) video->write(panel);
       if (png) {
         char name[64];
@@ -192,8 +146,6 @@ PoseVideoSummary run_pose_video(const PoseVideoOptions& o) {
         write_image(o.out_dir + name, panel);
       }
     }
-    // The next frame's flow needs this one (the reader allocates anew while it is shared).
-    prev = frame;
     ++s.frames;
     bar.advance();
   }
@@ -201,7 +153,10 @@ PoseVideoSummary run_pose_video(const PoseVideoOptions& o) {
   s.truncated = reader.truncated();
   s.records = static_cast<std::int64_t>(records.size());
   s.people = static_cast<int>(ids.size());
-  s.tracker = tracker.stats();
+  s.tracker = stream.tracker_stats();
+  s.proposals = stream.proposals_enabled();
+  s.model_seconds = stream.model_seconds();
+  s.flow_seconds = stream.flow_seconds();
   if (files) {
     write_pose_outputs(o.out_dir, records, info);
     if (video && video->frames_written() > 0) video->commit();

@@ -13,6 +13,9 @@
 // "person_found": false; that is not an error.
 // Errors: an unreadable or undecodable input → InputError naming it (exit 3); a truncated file
 // ends the stream with a warning (video_io.hpp).
+// The per-frame work (flow, tracking, completion) is PoseStream's (pose_stream.hpp), which
+// callers that stream a video themselves use directly; run_pose_video adds the reader, the
+// files and the summary.
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -48,7 +51,7 @@ struct PoseVideoOptions {
   int png_every = 30;                // 0: no PNGs
   int overlay_max_width = 1280;
   bool progress = true;              // draw a progress bar (when progress_enabled())
-  int threads = 0;                   // network threads (> 0), set once the models are loaded
+  int threads = 0;                   // network threads (> 0; 0: as configured, else all cores)
   // Called on every frame before it is processed (the occlusion benchmark pastes occluders
   // here); the overlay shows the modified frame.
   std::function<void(Frame&)> frame_hook;

@@ -4,6 +4,7 @@
 #include "oad2d/vision/tflite_executor.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <map>
 
@@ -64,7 +65,7 @@ struct TfliteExecutor::Impl {
   struct Step {
     Kernel kernel;
     std::vector<int> release;  // value slots not read after this step
-    std::string label;
+    std::string label, op, detail;
   };
 
   std::string name;
@@ -72,7 +73,11 @@ struct TfliteExecutor::Impl {
   std::vector<Value> values;          // one slot per tensor of the subgraph
   std::vector<Value> const_outputs;   // graph outputs that are constants (else undefined)
   std::vector<Step> steps;
-  std::size_t folded = 0, fused = 0;
+  std::size_t folded = 0, fused = 0, pruned = 0;
+  std::vector<bool> wanted;           // per output: computed (TfliteExecutorOptions::outputs)
+  bool profiling = false;
+  std::vector<double> step_seconds;   // per step (profiling)
+  std::int64_t runs = 0;
   at::ScalarType compute = at::kFloat;
 
   Impl(const TfliteModel& m, const TfliteExecutorOptions& options);
@@ -95,7 +100,8 @@ void TfliteExecutor::Impl::check_supported(const TfliteModel& m) const {
 TfliteExecutor::Impl::Impl(const TfliteModel& m, const TfliteExecutorOptions& options)
     : name(m.name()), inputs(m.inputs()), outputs(m.outputs()),
       compute(options.precision == TfliteExecutorOptions::Precision::Float64 ? at::kDouble : at::kFloat) {
-  nn::configure_torch_threads();
+  // Only when nobody chose a count yet: a caller's --threads must survive loading a model.
+  nn::ensure_torch_threads();
   c10::InferenceMode guard;
   check_supported(m);
   const auto& tensors = m.tensors();
@@ -136,6 +142,24 @@ TfliteExecutor::Impl::Impl(const TfliteModel& m, const TfliteExecutorOptions& op
   }
   for (int i : m.output_indices())
     if (!defined[std::size_t(i)]) throw InputError(name, "graph output " + tensor_label(i) + " is never written");
+
+  // 1b. Which operators the wanted outputs need (backwards from them).
+  wanted.assign(outputs.size(), options.outputs.empty());
+  for (int j : options.outputs) {
+    if (j < 0 || std::size_t(j) >= outputs.size())
+      throw UsageError(name + ": output position " + std::to_string(j) + " out of range (the model has " +
+                       std::to_string(outputs.size()) + " outputs)");
+    wanted[std::size_t(j)] = true;
+  }
+  std::vector<bool> needed_tensor(nt, false), needed(nops, false);
+  for (std::size_t j = 0; j < outputs.size(); ++j)
+    if (wanted[j]) needed_tensor[std::size_t(outputs[j].index)] = true;
+  for (std::size_t k = nops; k-- > 0;) {
+    for (int o : ops[k].outputs) needed[k] = needed[k] || needed_tensor[std::size_t(o)];
+    if (!needed[k]) continue;
+    for (int i : ops[k].inputs)
+      if (i >= 0) needed_tensor[std::size_t(i)] = true;
+  }
 
   // 2. Constants from the file (sparse ones stay raw: only DENSIFY reads them).
   values.resize(nt);
@@ -192,7 +216,7 @@ TfliteExecutor::Impl::Impl(const TfliteModel& m, const TfliteExecutorOptions& op
   // 4. Liveness over the operators that will run.
   std::vector<int> last_use(nt, -1);
   for (std::size_t k = 0; k < nops; ++k) {
-    if (foldable[k] || skipped[k]) continue;
+    if (foldable[k] || skipped[k] || !needed[k]) continue;
     for (int i : source[k])
       if (i >= 0) last_use[std::size_t(i)] = int(k);
   }
@@ -204,7 +228,7 @@ TfliteExecutor::Impl::Impl(const TfliteModel& m, const TfliteExecutorOptions& op
     const auto& op = ops[k];
     std::vector<bool> dies(op.inputs.size(), false);
     std::vector<int> release;
-    for (std::size_t j = 0; j < source[k].size(); ++j) {
+    for (std::size_t j = 0; j < source[k].size() && (needed[k] || foldable[k]); ++j) {
       const int i = source[k][j];
       if (i < 0 || now_const[std::size_t(i)] || is_output[std::size_t(i)] || last_use[std::size_t(i)] != int(k)) continue;
       const bool once = std::count(source[k].begin(), source[k].end(), i) == 1;
@@ -226,8 +250,14 @@ TfliteExecutor::Impl::Impl(const TfliteModel& m, const TfliteExecutorOptions& op
       }
       for (int o : op.outputs) now_const[std::size_t(o)] = true;
       ++folded;
+    } else if (needed[k]) {
+      std::string detail;
+      if (!op.outputs.empty()) detail = "out " + shape_str(tensors[std::size_t(op.outputs[0])].shape);
+      if (is_conv(op.opcode) && op.inputs.size() > 1 && op.inputs[1] >= 0)
+        detail += " w " + shape_str(tensors[std::size_t(op.inputs[1])].shape);
+      steps.push_back(Step{std::move(kernel), std::move(release), op_label(k), op_display_name(op), std::move(detail)});
     } else {
-      steps.push_back(Step{std::move(kernel), std::move(release), op_label(k)});
+      ++pruned;  // built above only to validate it
     }
   }
 
@@ -236,6 +266,8 @@ TfliteExecutor::Impl::Impl(const TfliteModel& m, const TfliteExecutorOptions& op
   for (std::size_t j = 0; j < outputs.size(); ++j)
     if (now_const[std::size_t(outputs[j].index)]) const_outputs[j] = values[std::size_t(outputs[j].index)];
   for (auto& v : values) v = Value{};
+  profiling = options.profile;
+  step_seconds.assign(profiling ? steps.size() : 0, 0.0);
 }
 
 std::vector<at::Tensor> TfliteExecutor::Impl::run(const std::vector<at::Tensor>& in) {
@@ -254,16 +286,25 @@ std::vector<at::Tensor> TfliteExecutor::Impl::run(const std::vector<at::Tensor>&
     std::vector<Value>& v;
     ~Clear() { for (auto& x : v) x = Value{}; }
   } clear{values};
-  for (const Step& s : steps) {
+  using Clock = std::chrono::steady_clock;
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const Step& s = steps[k];
+    const auto t0 = profiling ? Clock::now() : Clock::time_point{};
     try {
       s.kernel(values);
     } catch (const c10::Error& e) {
       throw Error(name + ": " + s.label + ": " + e.what_without_backtrace());
     }
     for (int r : s.release) values[std::size_t(r)] = Value{};
+    if (profiling) step_seconds[k] += std::chrono::duration<double>(Clock::now() - t0).count();
   }
+  ++runs;
   std::vector<at::Tensor> out;
   for (std::size_t j = 0; j < outputs.size(); ++j) {
+    if (!wanted[j]) {
+      out.push_back(at::empty({0}, at::kFloat));
+      continue;
+    }
     const Value& v = const_outputs[j].t.defined() ? const_outputs[j] : values[std::size_t(outputs[j].index)];
     at::Tensor t = tflite_detail::logical(v).contiguous();
     if (t.is_floating_point() && t.scalar_type() != at::kFloat) t = t.to(at::kFloat);  // FLOAT32 outputs
@@ -285,6 +326,14 @@ const std::vector<TfliteTensorInfo>& TfliteExecutor::outputs() const { return im
 std::size_t TfliteExecutor::num_steps() const { return impl_->steps.size(); }
 std::size_t TfliteExecutor::num_folded() const { return impl_->folded; }
 std::size_t TfliteExecutor::num_fused() const { return impl_->fused; }
+std::size_t TfliteExecutor::num_pruned() const { return impl_->pruned; }
+
+std::vector<TfliteStepProfile> TfliteExecutor::profile() const {
+  std::vector<TfliteStepProfile> out;
+  for (std::size_t k = 0; k < impl_->step_seconds.size(); ++k)
+    out.push_back({impl_->steps[k].label, impl_->steps[k].op, impl_->steps[k].detail, impl_->step_seconds[k], impl_->runs});
+  return out;
+}
 
 std::vector<Array> TfliteExecutor::run(const std::vector<Array>& inputs) {
   std::vector<at::Tensor> in;

@@ -26,7 +26,8 @@
 // weights to the layout the kernels want, once. Activations are held as NCHW tensors in
 // channels_last memory (byte-identical to TFLite's NHWC, so no copies at the borders), which
 // is the fast oneDNN path of this LibTorch build. Runs under c10::InferenceMode with the
-// thread count from oad2d::nn::configure_torch_threads().
+// thread count already configured (oad2d::nn::ensure_torch_threads(): the core count only
+// when nobody set one, so a caller's --threads survives loading a model).
 //
 // Inputs/outputs follow the model's declared order, shapes (NHWC as in the file) and types;
 // FLOAT32 inputs also accept float64 arrays (converted); outputs come back in the declared
@@ -36,6 +37,7 @@
 //   auto model = oad2d::vision::TfliteModel::load("pose_landmark_lite.tflite");
 //   oad2d::vision::TfliteExecutor exec(model);
 //   std::vector<oad2d::Array> out = exec.run({crop});   // crop: (1,256,256,3) float32 in [0,1]
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -49,6 +51,21 @@ struct TfliteExecutorOptions {
   // Float64 runs every activation and weight in double precision on ATen's generic kernels
   // (no oneDNN): slow, but a reference for how much float32 rounding moves the outputs.
   enum class Precision { Float32, Float64 } precision = Precision::Float32;
+  // Positions (in outputs()) of the outputs to compute; empty = all. The others come back as
+  // empty arrays (shape [0]) and the operators that feed only them never run (they are still
+  // validated at load): BlazePose's landmark models spend about a third of their time on a
+  // 256×256 segmentation mask that pose tracking never reads. Out of range → UsageError.
+  std::vector<int> outputs;
+  // Time every operator of every run (TfliteExecutor::profile); costs two clock reads per op.
+  bool profile = false;
+};
+
+struct TfliteStepProfile {
+  std::string label;    // "operator <k> (<OPNAME>)"
+  std::string op;       // OPNAME
+  std::string detail;   // "out [1,64,64,32]", convolutions also "w [O,kh,kw,I]" (file layout)
+  double seconds = 0;   // wall time summed over all runs
+  std::int64_t calls = 0;
 };
 
 class TfliteExecutor {
@@ -66,6 +83,9 @@ class TfliteExecutor {
   std::size_t num_steps() const;
   std::size_t num_folded() const;  // operators evaluated once at load
   std::size_t num_fused() const;   // PADs merged into the following convolution
+  std::size_t num_pruned() const;  // operators not run because only unwanted outputs need them
+  // Per step, in run order (empty unless TfliteExecutorOptions::profile).
+  std::vector<TfliteStepProfile> profile() const;
 
   struct Impl;
   Impl& impl() { return *impl_; }

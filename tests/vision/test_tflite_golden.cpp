@@ -120,6 +120,56 @@ TEST(TfliteGolden, LiteAgreesWithFloat64) {
 }
 TEST(TfliteGolden, DetectorMatchesLiteRt) { check_model("pose_detection"); }
 
+// TfliteExecutorOptions::outputs: dropping the segmentation output (what PoseLandmarkModel
+// does) skips its decoder and leaves the other outputs as they were.
+TEST(TfliteGolden, LitePrunedToPoseOutputsMatches) {
+  vi::TfliteModel m;
+  try {
+    m = load("pose_landmark_lite");
+  } catch (const oad2d::Error& e) {
+    GTEST_SKIP() << e.what();
+  }
+  int seg = -1;
+  for (std::size_t j = 0; j < m.outputs().size(); ++j)
+    if (m.outputs()[j].shape == std::vector<std::int64_t>{1, 256, 256, 1}) seg = int(j);
+  ASSERT_GE(seg, 0) << "no segmentation output";
+  vi::TfliteExecutorOptions o;
+  for (int j = 0; j < int(m.outputs().size()); ++j)
+    if (j != seg) o.outputs.push_back(j);
+  vi::TfliteExecutor all(m), pruned(m, o);
+  EXPECT_EQ(all.num_pruned(), 0u);
+  EXPECT_GT(pruned.num_pruned(), 0u);
+  EXPECT_EQ(pruned.num_steps() + pruned.num_pruned(), all.num_steps());
+  std::printf("  lite: %zu steps, %zu without the segmentation\n", all.num_steps(), pruned.num_steps());
+  const auto input = oad2d::test::synthetic_image("rings", 256, false);
+  const auto a = all.run({input}), b = pruned.run({input});
+  ASSERT_EQ(b.size(), a.size());
+  EXPECT_EQ(b[std::size_t(seg)].shape(), std::vector<std::int64_t>{0});
+  for (int j : o.outputs) {
+    const Comparison c = compare(b[std::size_t(j)], a[std::size_t(j)]);
+    EXPECT_LE(c.max_abs, 1e-6 * c.scale) << all.outputs()[std::size_t(j)].name;
+  }
+  // The profile lists the steps that ran, in order, with their calls.
+  o.profile = true;
+  vi::TfliteExecutor profiled(m, o);
+  profiled.run({input});
+  profiled.run({input});
+  const auto prof = profiled.profile();
+  ASSERT_EQ(prof.size(), profiled.num_steps());
+  double total = 0;
+  for (const auto& p : prof) {
+    EXPECT_EQ(p.calls, 2);
+    EXPECT_NE(p.label.find(p.op), std::string::npos) << p.label;
+    EXPECT_GE(p.seconds, 0.0);
+    total += p.seconds;
+  }
+  EXPECT_GT(total, 0.0);
+  EXPECT_TRUE(pruned.profile().empty()) << "profiling is opt-in";
+  vi::TfliteExecutorOptions bad;
+  bad.outputs = {int(m.outputs().size())};
+  EXPECT_THROW(vi::TfliteExecutor(m, bad), oad2d::UsageError);
+}
+
 // The CLI end to end on the packed-assets file: writes D/<output name>.npy that match too.
 TEST(TfliteGolden, CliRunsDetectorFromPackedAssets) {
   std::string data;

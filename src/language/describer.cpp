@@ -1,0 +1,160 @@
+// Describer: VQ-VAE + M2T loaded once, motions described window by window (describer.hpp).
+// Torch-free: both networks are reached through their model classes.
+#include "oad2d/language/describer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "oad2d/core/error.hpp"
+#include "oad2d/datasets/humanml3d_dataset.hpp"
+#include "oad2d/language/m2t_model.hpp"
+#include "oad2d/language/m2t_tasks.hpp"
+#include "oad2d/nn/checkpoint.hpp"
+#include "oad2d/tokens/vqvae.hpp"
+
+namespace oad2d::language {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kFeatureWidth = 263;
+
+ModelIdentity identify(const std::string& dir, const std::string& file) {
+  ModelIdentity id;
+  id.dir = dir;
+  id.file = file;
+  const auto info = nn::file_info(file);
+  id.bytes = info.bytes;
+  id.crc32 = info.crc32;
+  return id;
+}
+
+// Seconds → feature rows, rounded (a window of 4 s is 80 rows).
+std::int64_t seconds_to_rows(double s) { return static_cast<std::int64_t>(std::llround(s * Describer::kFps)); }
+
+}  // namespace
+
+nlohmann::json ModelIdentity::to_json() const {
+  return {{"dir", dir}, {"file", file}, {"bytes", bytes}, {"crc32", crc32}};
+}
+
+struct Describer::Impl {
+  tokens::VqVaeModel vq;
+  M2TModel model;
+  ModelIdentity m2t_id, vq_id;
+  int batch = 32;
+};
+
+Describer::Describer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Describer::Describer(Describer&&) noexcept = default;
+Describer& Describer::operator=(Describer&&) noexcept = default;
+Describer::~Describer() = default;
+
+Describer Describer::load(const std::string& m2t_dir_in, const std::string& vqvae_dir_in) {
+  const std::string m2t_dir = m2t_dir_in.empty() ? default_model_dir("m2t") : m2t_dir_in;
+  const std::string vq_dir = vqvae_dir_in.empty() ? default_model_dir("vqvae") : vqvae_dir_in;
+  auto vq = tokens::VqVaeModel::load(vq_dir);
+  const std::string m2t_file = (fs::path(m2t_dir) / "model.pt").string();
+  if (!fs::exists(m2t_file)) throw InputError(m2t_file, "no M2T model here (train one with oad2d train-m2t)");
+  auto model = M2TModel::load(m2t_file);
+  if (model.config().motion_codes != vq.codebook_size())
+    throw InputError(m2t_file, "M2T model expects " + std::to_string(model.config().motion_codes) +
+                                   " motion codes, the VQ-VAE in " + vq_dir + " has " +
+                                   std::to_string(vq.codebook_size()));
+  auto m2t_id = identify(m2t_dir, m2t_file);
+  auto vq_id = identify(vq_dir, (fs::path(vq_dir) / "model.pt").string());
+  return Describer(std::unique_ptr<Impl>(new Impl{std::move(vq), std::move(model), std::move(m2t_id),
+                                                  std::move(vq_id), 32}));
+}
+
+std::vector<std::pair<std::int64_t, std::int64_t>> Describer::plan(std::int64_t rows, double window_s,
+                                                                   double stride_s) const {
+  if (!std::isfinite(window_s)) throw UsageError("describe: the window must be a number of seconds");
+  if (!std::isfinite(stride_s)) throw UsageError("describe: the stride must be a number of seconds");
+  if (window_s > 0 && seconds_to_rows(window_s) < 1) throw UsageError("describe: the window is shorter than one frame");
+  if (stride_s > 0 && seconds_to_rows(stride_s) < 1) throw UsageError("describe: the stride is shorter than one frame");
+  return plan_describe_windows(rows, window_s > 0 ? seconds_to_rows(window_s) : 0,
+                               stride_s > 0 ? seconds_to_rows(stride_s) : 0, frames_per_token());
+}
+
+std::vector<WindowDescription> Describer::describe(const motion::Features& features, double window_s,
+                                                   double stride_s, int beam, double length_penalty) const {
+  const auto windows = plan(features.frames, window_s, stride_s);
+  return describe_rows(features, windows, beam, length_penalty);
+}
+
+std::vector<WindowDescription> Describer::describe_rows(
+    const motion::Features& f, const std::vector<std::pair<std::int64_t, std::int64_t>>& windows, int beam,
+    double length_penalty) const {
+  if (f.frames < 0 || f.data.size() != static_cast<std::size_t>(f.frames) * kFeatureWidth)
+    throw InputError("features", "expected " + std::to_string(f.frames) + " rows of 263 values, got " +
+                                     std::to_string(f.data.size()) + " values");
+  if (beam < 1) throw UsageError("describe: the beam width must be >= 1");
+  if (!(length_penalty >= 0) || !std::isfinite(length_penalty))
+    throw UsageError("describe: the length penalty must be a number >= 0");
+  for (const auto& [b, e] : windows)
+    if (b < 0 || e <= b || e > f.frames)
+      throw UsageError("describe: window [" + std::to_string(b) + ", " + std::to_string(e) +
+                       ") is not inside the motion's " + std::to_string(f.frames) + " rows");
+
+  const auto& model = impl_->model;
+  DecodeOptions d = model.default_decode_options();
+  d.beam = beam;
+  d.length_penalty = length_penalty;
+  const bool greedy = beam == 1 && length_penalty == 0;
+
+  std::vector<WindowDescription> out;
+  out.reserve(windows.size());
+  const std::size_t chunk = static_cast<std::size_t>(impl_->batch);
+  for (std::size_t first = 0; first < windows.size(); first += chunk) {
+    const std::size_t last = std::min(windows.size(), first + chunk);
+    std::vector<motion::Features> clips;
+    for (std::size_t i = first; i < last; ++i) clips.push_back(datasets::slice_frames(f, {windows[i].first, windows[i].second}));
+    const auto tok = impl_->vq.encode_batch(clips);
+    std::vector<std::vector<int>> codes;
+    for (const auto& t : tok) codes.emplace_back(t.begin(), t.end());
+    std::vector<Hypothesis> hyps;
+    if (greedy) {
+      hyps = model.greedy_batch_hypotheses(codes, d);
+    } else {
+      for (const auto& c : codes) hyps.push_back(model.describe(c, d));
+    }
+    for (std::size_t k = 0; k < codes.size(); ++k) {
+      const auto& [b, e] = windows[first + k];
+      WindowDescription w;
+      w.begin_row = b;
+      w.end_row = e;
+      w.start_s = static_cast<double>(b) / kFps;
+      w.end_s = static_cast<double>(e) / kFps;
+      w.text = model.readable(hyps[k].tokens);
+      w.words = model.words(hyps[k].tokens);
+      w.tokens = std::move(codes[k]);
+      w.log_prob = hyps[k].log_prob;
+      out.push_back(std::move(w));
+    }
+  }
+  return out;
+}
+
+void Describer::set_batch_size(int windows) {
+  if (windows < 1) throw UsageError("describe: the batch size must be >= 1");
+  impl_->batch = windows;
+}
+int Describer::batch_size() const { return impl_->batch; }
+int Describer::frames_per_token() const { return impl_->vq.frames_per_token(); }
+
+const ModelIdentity& Describer::m2t_identity() const { return impl_->m2t_id; }
+const ModelIdentity& Describer::vqvae_identity() const { return impl_->vq_id; }
+
+nlohmann::json Describer::identity_json() const {
+  return {{"m2t", impl_->m2t_id.to_json()},
+          {"vqvae", impl_->vq_id.to_json()},
+          {"m2t_seed", impl_->model.file_info().value("seed", nlohmann::json(nullptr))}};
+}
+
+const M2TModel& Describer::m2t() const { return impl_->model; }
+const tokens::VqVaeModel& Describer::vqvae() const { return impl_->vq; }
+
+}  // namespace oad2d::language

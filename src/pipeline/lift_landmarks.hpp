@@ -1,0 +1,120 @@
+#pragma once
+// Lifting one person's BlazePose-33 world landmarks to HumanML3D-22 motion (issue #7 part 1).
+// Torch-free. Docs: docs/trajectory.md ("Lifting").
+//
+// Input  LandmarkTrack: one person's frames in time order — BlazePose world landmarks (metres,
+//        hip-centred, camera-aligned: x right, y down, z away; docs/pose.md), per-joint
+//        confidence and inferred flags, time stamps in seconds; frames where the person was not
+//        seen are simply absent (a time jump), optionally image landmarks (px) for box cues.
+// Output LiftResult: one or more segments (a long gap splits the track), each a root-relative
+//        HumanML3D-22 motion at 20 fps, metres, Y up (motion frame: x right, y up, z towards the
+//        camera — a right-handed, gravity-aligned frame that keeps the camera's yaw), with
+//        per-joint and per-frame confidence, the frames that were bridged, and per-frame image
+//        cues for trajectory::TrajectoryModel::predict.
+//
+// Steps (each a small function below, tested on its own):
+//   1. BlazePose-33 → HumanML3D-22 with the registry map (skeleton/joint_maps), confidences by
+//      the weight-averaged rule.
+//   2. Camera up direction (estimate_up): the camera may look down, so the landmarks' "up" is
+//      not −y. In standing frames (both knees straight within 25°, ankles and shoulders
+//      confident, body axis within 45° of −y) the mid-ankle → mid-shoulder axis is the gravity
+//      direction; their confidence-weighted mean, re-averaged after dropping frames > 15° off, is
+//      the up vector (pitch and roll of the camera). No standing frame → the mean hip → shoulder
+//      axis of upright-looking frames; none either → a level camera (up = −y). The chosen method
+//      is reported. The rotation to the motion frame keeps the camera's image x as nearly as
+//      possible (no yaw is invented).
+//   3. Gaps: a frame is missing when the time stamp jumps by more than 1.5 frame periods; a joint
+//      is missing where its confidence is below min_confidence. Missing stretches up to
+//      max_gap_s are bridged per joint by confidence-weighted linear interpolation between the
+//      confidence-weighted means of the `gap_context` frames on each side; longer whole-frame
+//      gaps split the track. Bridged frames get confidence bridge_confidence and are reported.
+//   4. Smoothing: a centred (zero-phase) Gaussian, σ = smooth_sigma_s, each sample weighted by
+//      its confidence. BlazePose's one-euro filter (applied upstream) adapts its cutoff to speed
+//      and lags behind fast motion; a centred kernel adds no lag (offline processing allows it),
+//      and σ = 40 ms removes the residual jitter without blunting a fall (a 0.5 s event).
+//   5. Resampling to 20 fps (motion/resample: linear at k / 20 s from the segment start).
+//   6. Bone lengths: each HumanML3D bone gets its confidence-weighted median length over the
+//      segment; every frame is rebuilt by forward kinematics from the pelvis along each bone's
+//      own direction with that length (a consistent skeleton, as process_motion expects).
+//   7. Root-relative: the pelvis is moved to the origin in every frame.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "oad2d/core/motion.hpp"
+#include "oad2d/trajectory/trajectory.hpp"
+
+namespace oad2d::pipeline {
+
+struct LandmarkFrame {
+  double time_s = 0;
+  std::int64_t frame_index = -1;              // source frame (reported back), -1 = unknown
+  std::array<float, 33 * 3> world{};          // BlazePose world landmarks, camera axes, metres
+  std::array<float, 33> confidence{};         // [0,1]
+  std::array<std::uint8_t, 33> inferred{};    // 1: propagated, not observed (lower weight)
+  bool has_image = false;                     // image landmarks below are set
+  std::array<float, 33 * 3> image{};          // x, y px (z unused)
+};
+
+struct LandmarkTrack {
+  int person_id = 0;
+  double fps = 30;                 // the video's frame rate (frame period for gap detection)
+  int image_width = 0, image_height = 0;  // for cues (0: no cues)
+  std::vector<LandmarkFrame> frames;
+};
+
+struct LiftOptions {
+  double target_fps = 20;
+  double min_confidence = 0.3;     // joints below are treated as missing
+  double inferred_weight = 0.5;    // confidence factor of inferred joints
+  double max_gap_s = 0.5;          // longer frame gaps split the track
+  int gap_context = 3;             // frames each side used to anchor a bridge
+  double bridge_confidence = 0.3;  // confidence of bridged samples
+  double smooth_sigma_s = 0.04;    // 0 = no smoothing
+  double min_segment_s = 0.5;      // shorter segments are dropped (reported in `dropped`)
+  bool fix_bone_lengths = true;
+};
+
+struct CameraUp {
+  std::array<double, 3> up_camera{0, -1, 0};   // gravity "up" in camera coordinates (unit)
+  double pitch_deg = 0;  // > 0: the camera looks down
+  double roll_deg = 0;   // > 0: the camera's right side (image +x) dips below the horizon
+  int frames_used = 0;
+  std::string method = "level";  // "standing" | "trunk" | "level"
+  // Camera → motion frame (row-major); pass to trajectory::ImageCues::world_from_camera.
+  std::array<double, 9> world_from_camera{1, 0, 0, 0, -1, 0, 0, 0, -1};
+};
+
+struct LiftedSegment {
+  trajectory::RootRelativeMotion motion;  // humanml3d22, 20 fps, root-relative, Y up
+  std::vector<std::uint8_t> bridged;      // per output frame: 1 when it lies in a bridged gap
+  std::vector<std::int64_t> bridged_source_frames;  // source frame indices that were filled in
+  double start_time_s = 0;                // time of output frame 0 (track time base)
+  std::int64_t first_source = 0, last_source = 0;  // positions in LandmarkTrack::frames
+  trajectory::ImageCues cues;             // per output frame (empty frames when no image data)
+};
+
+struct LiftResult {
+  int person_id = 0;
+  CameraUp camera;
+  std::vector<LiftedSegment> segments;
+  std::vector<std::pair<double, double>> dropped;  // (start, end) s of segments too short to keep
+};
+
+// InputError (naming the person and frame) for non-finite landmarks or time stamps that go back.
+LiftResult lift_landmarks(const LandmarkTrack& track, const LiftOptions& options = {});
+
+// ---- the steps, exposed for tests --------------------------------------------------------------
+
+// Camera up from BlazePose world landmarks (N frames × 33 × 3, camera axes) and confidences.
+CameraUp estimate_up(const std::vector<std::array<float, 99>>& world,
+                     const std::vector<std::array<float, 33>>& confidence);
+// The rotation camera → motion frame for an up vector (camera coordinates).
+std::array<double, 9> world_from_camera_for_up(const std::array<double, 3>& up_camera);
+
+// Bone-length fixing on (T,22,3) HumanML3D joints: confidence-weighted median bone lengths,
+// FK along each frame's bone directions. Returns the lengths used (22, [0] = 0).
+std::vector<double> fix_bone_lengths(Motion& hml22);
+
+}  // namespace oad2d::pipeline

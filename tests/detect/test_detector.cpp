@@ -1,0 +1,296 @@
+// The detector's windows, aggregation, bad input and LLM failure handling
+// (src/detect/detector.hpp), with a small text model and a loopback LLM server.
+#include <httplib.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "oad2d/core/error.hpp"
+#include "oad2d/core/npy.hpp"
+#include "oad2d/detect/classes.hpp"
+#include "oad2d/detect/detector.hpp"
+#include "oad2d/detect/text_classifier.hpp"
+#include "support/test_support.hpp"
+
+namespace d = oad2d::detect;
+namespace fs = std::filesystem;
+
+TEST(PlanWindows, StrideTailAndShortClips) {
+  using W = std::vector<std::pair<std::int64_t, std::int64_t>>;
+  EXPECT_EQ(d::plan_windows(200, 80, 40, 20), (W{{0, 80}, {40, 120}, {80, 160}, {120, 200}}));
+  EXPECT_EQ(d::plan_windows(130, 80, 40, 20), (W{{0, 80}, {40, 120}, {80, 130}}));
+  EXPECT_EQ(d::plan_windows(125, 80, 40, 20), (W{{0, 80}, {40, 120}, {80, 125}}));
+  EXPECT_EQ(d::plan_windows(50, 80, 40, 20), (W{{0, 50}}));  // shorter than a window: one window
+  EXPECT_EQ(d::plan_windows(20, 80, 40, 20), (W{{0, 20}}));
+  EXPECT_EQ(d::plan_windows(95, 80, 80, 20), (W{{0, 95}}));  // a 15-row tail is merged
+  EXPECT_THROW(d::plan_windows(19, 80, 40, 20), oad2d::InputError);
+  EXPECT_THROW(d::plan_windows(100, 0, 40, 20), oad2d::UsageError);
+}
+
+namespace {
+
+// A text model folder whose classifier knows a few of the 28 classes by their key words.
+std::string make_text_model(const oad2d::test::TempDir& tmp) {
+  std::vector<std::string> x, y;
+  const std::vector<std::pair<std::string, std::string>> phrases = {
+      {"walk", "walks forward"},       {"sit_down", "sits down on a chair"},
+      {"falling_down", "falls down"},  {"nausea_vomiting", "bends over and vomits"},
+      {"wave", "waves a hand"},        {"chest_pain", "holds the chest in pain"}};
+  for (const std::string subj : {"a person", "someone", "the man", "a woman", "a human"})
+    for (const auto& [c, p] : phrases) {
+      x.push_back(subj + " " + p);
+      y.push_back(c);
+    }
+  const auto m = d::TextClassifier::train(x, y, d::class_names(), {});
+  const std::string dir = tmp.file("text");
+  fs::create_directories(dir);
+  m.save(dir + "/text_model.json");
+  oad2d::test::write_text(dir + "/meta.json", R"({"format": "oad2d-detector-text", "threshold": 0.5, "seed": 1})");
+  nlohmann::json pool = nlohmann::json::array();
+  pool.push_back({{"descriptions", {{{"start_s", 0}, {"end_s", 4}, {"text", "a person walks forward"}}}}, {"label", "normal"}, {"condition", ""}});
+  pool.push_back({{"descriptions", {{{"start_s", 0}, {"end_s", 4}, {"text", "a person falls down"}}}}, {"label", "abnormal"}, {"condition", "falling_down"}});
+  oad2d::test::write_text(dir + "/examples.json", pool.dump());
+  return dir;
+}
+
+d::DetectorOptions text_options(const std::string& dir) {
+  d::DetectorOptions o;
+  o.backend = "text";
+  o.text_model_dir = dir;
+  o.describe = false;  // descriptions are given; no M2T model needed
+  return o;
+}
+
+}  // namespace
+
+TEST(Detector, TextBackendWindowsAndClipVerdict) {
+  oad2d::test::TempDir tmp;
+  const auto det = d::Detector::load(text_options(make_text_model(tmp)));
+  const auto v = det.judge_descriptions({{0, 4, "a person walks forward"},
+                                         {2, 6, "a person walks forward"},
+                                         {4, 8, "then the person falls down"},
+                                         {6, 10, "a person falls down"}});
+  ASSERT_EQ(v.windows.size(), 4u);
+  EXPECT_EQ(v.backend, "text");
+  EXPECT_EQ(v.error, "");
+  EXPECT_EQ(v.windows[0].verdict.label, "normal");
+  EXPECT_EQ(v.windows[0].verdict.activity, "walk");
+  EXPECT_EQ(v.windows[2].verdict.label, "abnormal");
+  EXPECT_EQ(v.verdict.label, "abnormal");
+  EXPECT_EQ(v.verdict.condition, "falling_down");
+  EXPECT_GT(v.verdict.confidence, 0.5);
+  EXPECT_EQ(v.verdict.probabilities.size(), d::class_names().size());
+  ASSERT_EQ(v.abnormal_spans.size(), 1u);  // windows 3 and 4 merge
+  EXPECT_DOUBLE_EQ(v.abnormal_spans[0].start_s, 4.0);
+  EXPECT_DOUBLE_EQ(v.abnormal_spans[0].end_s, 10.0);
+  EXPECT_NE(v.verdict.explanation.find("falling down"), std::string::npos) << v.verdict.explanation;
+  EXPECT_NE(v.verdict.explanation.find("4.0–10.0 s"), std::string::npos) << v.verdict.explanation;
+  EXPECT_NE(v.verdict.explanation.find("sit down"), std::string::npos) << v.verdict.explanation;  // look-alike note
+  const auto j = d::verdict_json(v);
+  EXPECT_EQ(j["label"], "abnormal");
+  EXPECT_EQ(j["windows"].size(), 4u);
+  EXPECT_TRUE(j["models"].contains("detector-text"));
+
+  const auto n = det.judge_descriptions({{0, 4, "a woman waves a hand"}});
+  EXPECT_EQ(n.verdict.label, "normal");
+  EXPECT_EQ(n.verdict.condition, "");
+  EXPECT_TRUE(n.abnormal_spans.empty());
+  EXPECT_NE(n.verdict.explanation.find("No sign"), std::string::npos);
+  EXPECT_NE(n.verdict.explanation.find("waves a hand"), std::string::npos);
+  // Threshold override: everything above 0 is abnormal.
+  auto o = text_options(tmp.file("text"));
+  o.threshold = 0.0;
+  EXPECT_EQ(d::Detector::load(o).judge_descriptions({{0, 4, "a woman waves a hand"}}).verdict.label, "abnormal");
+}
+
+TEST(Detector, BadOptionsAndMissingModels) {
+  oad2d::test::TempDir tmp;
+  auto o = text_options(make_text_model(tmp));
+  o.backend = "oracle";
+  EXPECT_THROW(d::Detector::load(o), oad2d::UsageError);
+  o = text_options(tmp.file("text"));
+  o.window_s = 0;
+  EXPECT_THROW(d::Detector::load(o), oad2d::UsageError);
+  o = text_options(tmp.file("nowhere"));
+  EXPECT_THROW(d::Detector::load(o), oad2d::InputError);
+  o = text_options(tmp.file("text"));
+  o.backend = "visual";
+  o.visual_model_dir = tmp.file("nowhere");
+  EXPECT_THROW(d::Detector::load(o), oad2d::InputError);
+  const auto det = d::Detector::load(text_options(tmp.file("text")));
+  EXPECT_THROW(det.judge_descriptions({}), oad2d::InputError);
+  // Loaded without a describer: judging motion is a usage error, not a crash.
+  oad2d::motion::Features f;
+  f.frames = 40;
+  f.data.assign(40 * 263, 0.0f);
+  EXPECT_THROW(det.judge(f), oad2d::UsageError);
+}
+
+TEST(Detector, BadMotionIsRejectedClearly) {
+  oad2d::test::TempDir tmp;
+  auto o = text_options(make_text_model(tmp));
+  const auto det = d::Detector::load(o);
+  oad2d::motion::Features f;
+  f.frames = 10;
+  f.data.assign(10 * 263, 0.0f);
+  try {
+    det.judge(f);
+    FAIL();
+  } catch (const oad2d::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("at least 20"), std::string::npos) << e.what();
+  }
+  f.frames = 30;
+  f.data.assign(30 * 263, 0.0f);
+  f.data[5 * 263 + 7] = NAN;
+  try {
+    det.judge(f);
+    FAIL();
+  } catch (const oad2d::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("row 5"), std::string::npos) << e.what();
+  }
+  f.data.pop_back();
+  EXPECT_THROW(det.judge(f), oad2d::InputError);
+
+  // Files: missing, empty, NaN joints, too short (checked before any model is needed).
+  EXPECT_THROW(d::read_motion_for_detection(tmp.file("none.npy"), 1.0), oad2d::InputError);
+  oad2d::test::write_text(tmp.file("empty.npy"), "");
+  try {
+    d::read_motion_for_detection(tmp.file("empty.npy"), 1.0);
+    FAIL();
+  } catch (const oad2d::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("empty"), std::string::npos) << e.what();
+  }
+  std::vector<float> joints(40 * 22 * 3);
+  for (int t = 0; t < 40; ++t)
+    for (int j = 0; j < 22; ++j)
+      for (int k = 0; k < 3; ++k) joints[(t * 22 + j) * 3 + k] = 0.1f * j + 0.01f * t + (k == 1 ? 1.0f : 0.0f);
+  joints[(12 * 22 + 4) * 3 + 1] = NAN;
+  oad2d::npy::save(tmp.file("nan.npy"), oad2d::Array::from<float>({40, 22, 3}, joints));
+  try {
+    d::read_motion_for_detection(tmp.file("nan.npy"), 1.0);
+    FAIL();
+  } catch (const oad2d::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("frame 12"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("nan.npy"), std::string::npos) << e.what();
+  }
+  std::vector<float> feats(10 * 263, 0.0f);
+  oad2d::npy::save(tmp.file("short.npy"), oad2d::Array::from<float>({10, 263}, feats));
+  try {
+    d::read_motion_for_detection(tmp.file("short.npy"), 1.0);
+    FAIL();
+  } catch (const oad2d::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("too short"), std::string::npos) << e.what();
+  }
+}
+
+namespace {
+
+struct Server {
+  httplib::Server srv;
+  std::thread th;
+  int port = 0;
+  std::string answer;
+  int hits = 0;
+  Server() {
+    srv.Post("/v1/chat/completions", [this](const httplib::Request&, httplib::Response& res) {
+      ++hits;
+      res.set_content(nlohmann::json{{"choices", {{{"message", {{"role", "assistant"}, {"content", answer}}}}}}}.dump(),
+                      "application/json");
+    });
+    port = srv.bind_to_any_port("127.0.0.1");
+    th = std::thread([this] { srv.listen_after_bind(); });
+    while (!srv.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ~Server() {
+    srv.stop();
+    th.join();
+  }
+};
+
+// A loopback port nobody listens on: bound (not listening) to learn a free number, then closed.
+int free_port() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  socklen_t n = sizeof a;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
+}  // namespace
+
+TEST(Detector, LlmBackendThroughLoopbackServer) {
+  oad2d::test::TempDir tmp;
+  Server s;
+  s.answer = "```json\n{\"label\": \"abnormal\", \"condition\": \"chest pain\", \"explanation\": \"hands on the chest\"}\n```";
+  auto o = text_options(make_text_model(tmp));
+  o.backend = "llm";
+  o.llm.url = "http://127.0.0.1:" + std::to_string(s.port);
+  o.llm.cache_dir = tmp.file("cache");
+  o.llm.max_concurrency = 1;  // sequential, so the second identical prompt is a cache hit
+  const auto det = d::Detector::load(o);
+  const auto v = det.judge_descriptions({{0, 4, "a person holds the chest"}, {2, 6, "a person holds the chest"}});
+  EXPECT_EQ(v.backend, "llm");
+  EXPECT_EQ(v.verdict.label, "abnormal");
+  EXPECT_EQ(v.verdict.condition, "chest_pain");
+  EXPECT_TRUE(std::isnan(v.verdict.confidence));
+  EXPECT_TRUE(v.verdict.probabilities.empty());
+  EXPECT_NE(v.verdict.explanation.find("hands on the chest"), std::string::npos) << v.verdict.explanation;
+  EXPECT_EQ(s.hits, 2);  // one request per window
+  // A re-run (a new detector over the same cache) asks the server nothing.
+  const auto again = d::Detector::load(o).judge_descriptions({{0, 4, "a person holds the chest"}, {2, 6, "a person holds the chest"}});
+  EXPECT_EQ(again.verdict.condition, "chest_pain");
+  EXPECT_EQ(s.hits, 2);
+  const auto j = d::verdict_json(v);
+  EXPECT_TRUE(j["confidence"].is_null());
+  EXPECT_EQ(j["models"]["llm"]["few_shot"], 2);
+}
+
+TEST(Detector, LlmDownIsReportedNotMisjudged) {
+  oad2d::test::TempDir tmp;
+  auto o = text_options(make_text_model(tmp));
+  o.backend = "llm";
+  o.llm.url = "http://127.0.0.1:" + std::to_string(free_port());
+  o.llm.max_retries = 0;
+  o.llm.read_timeout_s = 5;
+  const auto v = d::Detector::load(o).judge_descriptions({{0, 4, "a person falls down"}});
+  EXPECT_EQ(v.verdict.label, "");
+  EXPECT_NE(v.error.find("could not be judged"), std::string::npos) << v.error;
+  EXPECT_EQ(v.backend, "");
+  EXPECT_TRUE(d::verdict_json(v)["label"].is_null());
+  // With --fallback text the embedded classifier answers and says so.
+  o.fallback = "text";
+  const auto f = d::Detector::load(o).judge_descriptions({{0, 4, "a person falls down"}});
+  EXPECT_EQ(f.error, "");
+  EXPECT_EQ(f.backend, "text");
+  EXPECT_EQ(f.backend_requested, "llm");
+  EXPECT_EQ(f.verdict.label, "abnormal");
+  EXPECT_EQ(f.windows[0].backend, "text");
+  EXPECT_NE(f.windows[0].error.find("request failed"), std::string::npos) << f.windows[0].error;
+}
+
+TEST(Detector, UnusableLlmAnswerIsAFailure) {
+  oad2d::test::TempDir tmp;
+  Server s;
+  s.answer = "The person seems fine to me.";
+  auto o = text_options(make_text_model(tmp));
+  o.backend = "llm";
+  o.llm.url = "http://127.0.0.1:" + std::to_string(s.port);
+  const auto v = d::Detector::load(o).judge_descriptions({{0, 4, "a person walks forward"}});
+  EXPECT_EQ(v.verdict.label, "");
+  EXPECT_NE(v.error.find("unusable LLM answer"), std::string::npos) << v.error;
+}

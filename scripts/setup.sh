@@ -43,6 +43,9 @@ mp_dir=models/mediapipe
 if [ ! -f "$mp_dir/node_modules/@mediapipe/pose/pose_landmark_full.tflite" ]; then
   echo "setup: fetching @mediapipe/pose with npm" >&2
   (cd "$mp_dir" && npm install --no-audit --no-fund --loglevel=error)
+  # The package's WebAssembly runtime (12 MB) is for browsers; we run the .tflite files with our
+  # own executor, so only the models are kept (models/ stays under DESIGN.md's 60 MB).
+  rm -f "$mp_dir"/node_modules/@mediapipe/pose/pose_solution_*wasm_bin.wasm
 fi
 
 [ "${OAD2D_SKIP_BUILD:-0}" = 1 ] && exit 0

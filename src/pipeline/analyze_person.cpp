@@ -23,18 +23,6 @@ namespace {
 
 constexpr int kHmlJoints = 22;
 
-std::string clock_time(double s) {
-  const int minutes = static_cast<int>(s / 60);
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%d:%04.1f", minutes, s - 60.0 * minutes);
-  return buf;
-}
-
-std::string condition_words(std::string c) {
-  std::replace(c.begin(), c.end(), '_', ' ');
-  return c;
-}
-
 // Rounded for the JSON (times to ms, probabilities to 1e-4): stable, readable files.
 double r3(double v) { return std::isfinite(v) ? std::round(v * 1000.0) / 1000.0 : v; }
 double r4(double v) { return std::isfinite(v) ? std::round(v * 10000.0) / 10000.0 : v; }
@@ -146,7 +134,7 @@ std::string person_explanation(int id, const std::vector<std::pair<const detect:
     for (std::size_t i = 0; i < spans.size(); ++i) {
       const auto& s = spans[i];
       if (i) out += "; ";
-      out += condition_words(s.condition.empty() ? "an abnormal motion" : s.condition) + " from " +
+      out += detect::readable_class(s.condition.empty() ? "an abnormal motion" : s.condition) + " from " +
              clock_time(s.a) + " to " + clock_time(s.b);
       if (!s.description.empty()) out += " (the motion reads as \"" + s.description + "\")";
       if (std::isfinite(s.p)) {

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "oad2d/core/atomic_file.hpp"
+#include "oad2d/detect/classes.hpp"
 
 namespace oad2d::pipeline {
 namespace {
@@ -15,14 +16,6 @@ constexpr int kJoints = 22;
 std::string fmt(double v, int decimals) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
-
-std::string fmt_time(double s) {
-  if (!std::isfinite(s)) return "?";
-  const int minutes = static_cast<int>(s / 60);
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%d:%04.1f", minutes, s - 60.0 * minutes);
   return buf;
 }
 
@@ -45,9 +38,7 @@ std::string label_class(const std::string& label) {
 
 std::string condition_words(const nlohmann::json& verdict) {
   if (!verdict.contains("condition") || !verdict["condition"].is_string()) return "";
-  std::string c = verdict["condition"].get<std::string>();
-  std::replace(c.begin(), c.end(), '_', ' ');
-  return c;
+  return detect::readable_class(verdict["condition"].get<std::string>());
 }
 
 // JSON placed inside <script type="application/json">: "</" would end the element.
@@ -171,7 +162,7 @@ std::string timeline_svg(const nlohmann::json& windows, double t_begin, double t
     const char* colour = label == "abnormal" ? "#d84343" : label == "normal" ? "#43a047" : "#9aa3b2";
     s << "<rect x='" << fmt(x_of(a), 1) << "' y='" << bar_y + 2 << "' width='"
       << fmt(std::max(1.5, x_of(b) - x_of(a) - 1.5), 1) << "' height='" << bar_h - 4 << "' fill='" << colour
-      << "' rx='3'><title>" << html_escape(fmt_time(a) + "–" + fmt_time(b) + "  " + label + ": " +
+      << "' rx='3'><title>" << html_escape(clock_time(a) + "–" + clock_time(b) + "  " + label + ": " +
                                            str_or(w, "description"))
       << "</title></rect>";
     if (x_of(b) - x_of(a) > 70) {
@@ -191,7 +182,7 @@ std::string timeline_svg(const nlohmann::json& windows, double t_begin, double t
     }
   for (double t = 0; t <= t1 + 1e-9; t += step)
     s << "<text x='" << fmt(x_of(t), 1) << "' y='" << height - 4 << "' font-size='11' fill='#5b6475' text-anchor='"
-      << (t == 0 ? "start" : "middle") << "'>" << fmt_time(t) << "</text>";
+      << (t == 0 ? "start" : "middle") << "'>" << clock_time(t) << "</text>";
   s << "</svg>";
   return s.str();
 }
@@ -249,14 +240,14 @@ void person_section(std::ostringstream& h, const nlohmann::json& person, const R
   h << "<section class='card'><h2>Person #" << id << " <span class='pill " << label_class(label) << "'>"
     << html_escape(label) << (condition_words(verdict).empty() ? "" : ": " + html_escape(condition_words(verdict)))
     << "</span></h2>";
-  h << "<div class='meta'>seen " << fmt_time(num_or(person, "first_s")) << " – " << fmt_time(num_or(person, "last_s"))
+  h << "<div class='meta'>seen " << clock_time(num_or(person, "first_s")) << " – " << clock_time(num_or(person, "last_s"))
     << " · " << person.value("frames_seen", 0) << " frames";
   if (person.contains("inferred_joint_fraction"))
     h << " · " << fmt(100 * num_or(person, "inferred_joint_fraction"), 1) << " % of joints inferred (occlusion)";
   if (verdict.contains("confidence") && verdict["confidence"].is_number())
     h << " · confidence " << fmt(num_or(verdict, "confidence"), 2);
   if (verdict.contains("event_start_s") && verdict["event_start_s"].is_number())
-    h << " · pelvis drop " << fmt_time(num_or(verdict, "event_start_s")) << "–" << fmt_time(num_or(verdict, "event_end_s"));
+    h << " · pelvis drop " << clock_time(num_or(verdict, "event_start_s")) << "–" << clock_time(num_or(verdict, "event_end_s"));
   h << "</div>";
   if (!str_or(verdict, "explanation").empty())
     h << "<p>" << html_escape(str_or(verdict, "explanation")) << "</p>";
@@ -270,8 +261,8 @@ void person_section(std::ostringstream& h, const nlohmann::json& person, const R
          "<th>conf.</th><th>why</th></tr>";
     for (const auto& w : windows) {
       const std::string wl = str_or(w, "label", "unknown");
-      h << "<tr class='" << (wl == "abnormal" ? "abn" : "") << "'><td>" << fmt_time(num_or(w, "start_s")) << "–"
-        << fmt_time(num_or(w, "end_s")) << "</td><td>" << html_escape(str_or(w, "description")) << "</td><td><span class='pill "
+      h << "<tr class='" << (wl == "abnormal" ? "abn" : "") << "'><td>" << clock_time(num_or(w, "start_s")) << "–"
+        << clock_time(num_or(w, "end_s")) << "</td><td>" << html_escape(str_or(w, "description")) << "</td><td><span class='pill "
         << label_class(wl) << "'>" << html_escape(wl) << "</span> " << html_escape(condition_words(w)) << "</td><td>"
         << fmt(num_or(w, "confidence"), 2) << "</td><td>" << html_escape(str_or(w, "explanation")) << "</td></tr>";
     }
@@ -284,8 +275,8 @@ void person_section(std::ostringstream& h, const nlohmann::json& person, const R
   if (!media->thumbnails.empty()) {
     h << "<h3>Frames (skeleton | optical flow)</h3><div class='thumbs'>";
     for (const auto& th : media->thumbnails)
-      h << "<figure><img alt='frame at " << fmt_time(th.time_s) << "' src='data:image/jpeg;base64,"
-        << base64_encode(th.jpeg) << "'/><figcaption>" << fmt_time(th.time_s) << "</figcaption></figure>";
+      h << "<figure><img alt='frame at " << clock_time(th.time_s) << "' src='data:image/jpeg;base64,"
+        << base64_encode(th.jpeg) << "'/><figcaption>" << clock_time(th.time_s) << "</figcaption></figure>";
     h << "</div>";
   }
   const std::size_t frames = media->joints.size() / (kJoints * 3);
@@ -306,6 +297,14 @@ void person_section(std::ostringstream& h, const nlohmann::json& person, const R
 }
 
 }  // namespace
+
+std::string clock_time(double s) {
+  if (!std::isfinite(s)) return "?";
+  const int minutes = static_cast<int>(s / 60);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%d:%04.1f", minutes, s - 60.0 * minutes);
+  return buf;
+}
 
 RootSeries root_series(const ReportPersonMedia& media) {
   RootSeries out;
@@ -393,13 +392,13 @@ std::string render_report_html(const nlohmann::json& result, const std::vector<R
   if (verdict.contains("person_id") && verdict["person_id"].is_number_integer())
     h << "Person #" << verdict["person_id"].get<int>() << " · ";
   if (verdict.contains("start_s") && verdict["start_s"].is_number())
-    h << fmt_time(num_or(verdict, "start_s")) << " – " << fmt_time(num_or(verdict, "end_s")) << " · ";
+    h << clock_time(num_or(verdict, "start_s")) << " – " << clock_time(num_or(verdict, "end_s")) << " · ";
   if (verdict.contains("confidence") && verdict["confidence"].is_number())
     h << "confidence " << fmt(num_or(verdict, "confidence"), 2) << "<br>";
   h << html_escape(str_or(verdict, "explanation", str_or(result, "message"))) << "</div></div>";
 
   h << "<div class='meta'>" << num_or(video, "width") << "×" << num_or(video, "height") << " · "
-    << fmt(num_or(video, "fps"), 2) << " fps · " << num_or(video, "frames") << " frames · " << fmt_time(video_end)
+    << fmt(num_or(video, "fps"), 2) << " fps · " << num_or(video, "frames") << " frames · " << clock_time(video_end)
     << " · " << people.size() << (people.size() == 1 ? " person" : " people") << " found";
   if (result.contains("backends")) h << " · detector: " << html_escape(str_or(result["backends"], "answered", "?"));
   if (result.contains("timing")) h << " · analysed at " << fmt(num_or(result["timing"], "fps"), 1) << " frames/s";

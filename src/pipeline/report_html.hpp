@@ -49,6 +49,8 @@ void write_report_html(const std::string& path, const nlohmann::json& result,
 
 // Standard base64 (RFC 4648, with padding) for the data: URIs.
 std::string base64_encode(const std::string& bytes);
+// Video time as "M:SS.s" (the report's and the explanations' format); "?" when not finite.
+std::string clock_time(double seconds);
 // & < > " ' escaped for HTML text and attribute values.
 std::string html_escape(const std::string& text);
 

@@ -39,7 +39,7 @@ oad2d_test(nn LIBS oad2d_nn)
 oad2d_test(tokens LIBS oad2d_tokens)
 oad2d_test(vision LIBS oad2d_vision)
 oad2d_test(trajectory LIBS oad2d_trajectory)
-oad2d_test(detect LIBS oad2d_detect)
+oad2d_test(detect LIBS oad2d_detect oad2d_synth)
 oad2d_test(pipeline LIBS oad2d_pipeline oad2d_synth)
 oad2d_test(cli LIBS oad2d_core)
 # Suites with CLI tests need the binary built first.

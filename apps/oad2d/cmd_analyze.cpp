@@ -21,7 +21,7 @@ struct AnalyzeArgs {
   long long max_frames = -1;
   int stride = 1, max_people = 10, threads = 0, max_side = 0;
   double fps = 30.0, window = 4.0, stride_s = 2.0, close_after = 2.0, threshold = -1;
-  bool no_cues = false, no_report = false, no_occlusion = false;
+  bool no_cues = false, no_report = false, no_occlusion = false, no_kinematic_check = false;
 };
 
 void run_analyze_command(const AnalyzeArgs& a, const std::string& command_line) {
@@ -44,6 +44,7 @@ void run_analyze_command(const AnalyzeArgs& a, const std::string& command_line) 
   o.detector.window_s = a.window;
   o.detector.stride_s = a.stride_s;
   o.detector.threshold = a.threshold;
+  o.detector.kinematic_check = !a.no_kinematic_check;
   o.detector.llm.url = a.llm_url;
   o.detector.llm.model = a.llm_model;
   o.detector.llm.cache_dir = a.llm_cache;
@@ -86,6 +87,8 @@ void add_analyze(CLI::App& app) {
   cmd->add_option("--window-stride", a->stride_s, "Step between windows, seconds")->capture_default_str();
   cmd->add_option("--threshold", a->threshold, "Abnormal probability threshold (default: the model's tuned one)");
   cmd->add_option("--trajectory-model", a->trajectory_model, "Trajectory CVAE folder (default models/trajectory)");
+  cmd->add_flag("--no-kinematic-check", a->no_kinematic_check,
+               "Judge by the words alone (no check of each condition's physical signature in the motion)");
   cmd->add_flag("--no-image-cues", a->no_cues, "Trajectory from the CVAE alone (no bounding-box cues)");
   cmd->add_option("--close-after", a->close_after, "Seconds unseen after which a person's track is judged")
       ->capture_default_str();

@@ -59,6 +59,8 @@ void add(CLI::App& app) {
   cmd->add_option("--window", d.window_s, "Window length, seconds")->capture_default_str();
   cmd->add_option("--stride", d.stride_s, "Window step, seconds")->capture_default_str();
   cmd->add_option("--min-window", d.min_window_s, "Shortest motion judged, seconds")->capture_default_str();
+  cmd->add_flag("--no-kinematic-check", [&d](std::int64_t n) { d.kinematic_check = n == 0; },
+                "Judge by the words / features alone (no check of each condition's physical signature)");
   cmd->add_option("--threshold", d.threshold, "Decision threshold on p_abnormal (default: the model's)");
   cmd->add_option("--text-model", d.text_model_dir, "Text classifier folder (default models/detector-text)");
   cmd->add_option("--visual-model", d.visual_model_dir, "Visual classifier folder (default models/detector-visual)");

@@ -13,11 +13,13 @@
 #include "oad2d/datasets/humanml3d_dataset.hpp"
 #include "oad2d/datasets/load_motion.hpp"
 #include "oad2d/detect/classes.hpp"
+#include "oad2d/detect/evidence.hpp"
 #include "oad2d/detect/prompt.hpp"
 #include "oad2d/detect/text_classifier.hpp"
 #include "oad2d/detect/visual_classifier.hpp"
 #include "oad2d/detect/window_describer.hpp"
 #include "oad2d/language/m2t_tasks.hpp"
+#include "oad2d/motion/humanml3d_features.hpp"
 #include "oad2d/motion/humanml3d_io.hpp"
 #include "oad2d/nn/checkpoint.hpp"
 
@@ -87,6 +89,17 @@ Verdict verdict_from_probs(const std::vector<double>& p, double threshold) {
   return v;
 }
 
+// The ordinary activity a normal window most resembles (its argmax may be a condition whose
+// probability the evidence lowered, yet not below every normal class).
+std::string most_probable_normal(const std::vector<double>& p) {
+  const auto& cls = all_classes();
+  std::string best;
+  double bp = -1;
+  for (std::size_t i = 0; i < cls.size() && i < p.size(); ++i)
+    if (!cls[i].abnormal && p[i] > bp) bp = p[i], best = cls[i].name;
+  return best;
+}
+
 }  // namespace
 
 std::vector<std::pair<std::int64_t, std::int64_t>> plan_windows(std::int64_t rows, std::int64_t window_rows,
@@ -123,23 +136,57 @@ struct Detector::Impl {
   // Window verdicts for the embedded backends.
   std::vector<Verdict> embedded(const std::string& backend, const motion::Features* f,
                                 const std::vector<std::pair<std::int64_t, std::int64_t>>& plan,
-                                const std::vector<std::string>& texts) const {
-    std::vector<Verdict> out;
+                                const std::vector<std::string>& texts, const MotionEvidence* ev) const {
+    std::vector<std::vector<double>> probs;
+    double th = 0.5;
     if (backend == "text") {
-      const double th = o.threshold >= 0 ? o.threshold : text_threshold;
-      for (const auto& t : texts) out.push_back(verdict_from_probs(text->predict_proba(t), th));
+      th = o.threshold >= 0 ? o.threshold : text_threshold;
+      for (const auto& t : texts) probs.push_back(text->predict_proba(t));
     } else {
       if (!f) throw UsageError("detect: the visual backend needs motion features, not descriptions");
-      const double th = o.threshold >= 0 ? o.threshold : visual_threshold;
+      th = o.threshold >= 0 ? o.threshold : visual_threshold;
       std::vector<motion::Features> w;
       for (const auto& [b, e] : plan) w.push_back(datasets::slice_frames(*f, {b, e}));
-      for (const auto& p : visual->predict_proba(w)) out.push_back(verdict_from_probs(p, th));
+      probs = visual->predict_proba(w);
+    }
+    std::vector<Verdict> out;
+    for (std::size_t i = 0; i < probs.size(); ++i) {
+      if (!ev) {
+        out.push_back(verdict_from_probs(probs[i], th));
+        continue;
+      }
+      const Verdict words = verdict_from_probs(probs[i], th);
+      Verdict v = verdict_from_probs(weigh_by_evidence(probs[i], *ev, plan[i].first, plan[i].second), th);
+      if (v.label == "abnormal") {
+        v.evidence = ev->check(v.condition, plan[i].first, plan[i].second).finding;
+      } else if (words.label == "abnormal") {
+        v.overruled_condition = words.condition;
+        v.evidence = ev->check(words.condition, plan[i].first, plan[i].second).finding;
+      }
+      if (v.label == "normal") v.activity = most_probable_normal(v.probabilities);
+      out.push_back(std::move(v));
     }
     return out;
   }
 
+  // The LLM gives a condition without probabilities: one the motion contradicts is overruled.
+  void check_llm_verdict(Verdict& v, const MotionEvidence& ev, std::int64_t b, std::int64_t e) const {
+    if (v.label != "abnormal" || v.condition.empty()) return;
+    const EvidenceCheck c = ev.check(v.condition, b, e);
+    v.evidence = c.finding;
+    if (!c.checked || c.supported) return;
+    v.overruled_condition = v.condition;
+    v.condition.clear();
+    v.label = "normal";
+  }
+
   ClipVerdict run(const motion::Features* f, std::vector<std::pair<std::int64_t, std::int64_t>> plan,
                   std::vector<std::string> texts, std::vector<std::vector<int>> toks, std::int64_t rows) const {
+    // The evidence is read off the joints the features encode (recover_from_ric keeps every
+    // body-relative position, heights and speeds the checks use).
+    std::optional<MotionEvidence> evidence;
+    if (o.kinematic_check && f) evidence.emplace(motion::recover_from_ric(*f));
+    const MotionEvidence* ev = evidence ? &*evidence : nullptr;
     ClipVerdict cv;
     cv.backend_requested = o.backend;
     cv.rows = rows;
@@ -176,12 +223,13 @@ struct Detector::Impl {
         vs[i].explanation = a.explanation;
         vs[i].p_abnormal = kNaN;
         vs[i].confidence = kNaN;
+        if (ev) check_llm_verdict(vs[i], *ev, plan[i].first, plan[i].second);
       }
       std::vector<std::size_t> failed;
       for (std::size_t i = 0; i < n; ++i)
         if (!errs[i].empty()) failed.push_back(i);
       if (!failed.empty() && !o.fallback.empty()) {
-        const auto fb = embedded(o.fallback, f, plan, texts);
+        const auto fb = embedded(o.fallback, f, plan, texts, ev);
         for (auto i : failed) {
           vs[i] = fb[i];
           who[i] = o.fallback;
@@ -190,7 +238,7 @@ struct Detector::Impl {
         for (auto i : failed) who[i] = "";
       }
     } else {
-      vs = embedded(o.backend, f, plan, texts);
+      vs = embedded(o.backend, f, plan, texts, ev);
     }
     for (std::size_t i = 0; i < n; ++i) {
       cv.windows[i].verdict = vs[i];
@@ -220,6 +268,7 @@ struct Detector::Impl {
       return cv;
     }
     cv.backend = by_fallback == 0 ? o.backend : (by_fallback == n ? o.fallback : "mixed");
+    cv.kinematic_check = ev != nullptr;
     aggregate(cv);
     return cv;
   }
@@ -275,6 +324,7 @@ struct Detector::Impl {
              " matches " + (info ? std::string(info->definition) : readable_class(v.condition));
         if (probs) e += " (probability of an abnormal behaviour " + fmt_p(v.p_abnormal) + ")";
         e += ".";
+        if (!w.verdict.evidence.empty()) e += " In the motion, " + w.verdict.evidence + ".";
         if (info && *info->lookalike)
           e += " It can be confused with the ordinary " + readable_class(info->lookalike) + "; review the footage.";
       }
@@ -292,6 +342,13 @@ struct Detector::Impl {
         e += ", highest probability of an abnormal behaviour " + fmt_p(mx);
       }
       e += ".";
+      // Words that said a condition the motion contradicts: say so, so a reader sees why.
+      for (const auto& w : ws) {
+        if (w.verdict.overruled_condition.empty()) continue;
+        e += " " + fmt_s(w.start_s) + "–" + fmt_s(w.end_s) + " s read as " + readable_class(w.verdict.overruled_condition) +
+             ", but " + w.verdict.evidence + ".";
+        break;
+      }
       bool any_text = false;
       for (const auto& w : ws) any_text = any_text || !w.description.empty();
       if (any_text) {
@@ -306,7 +363,10 @@ struct Detector::Impl {
       if (!w.verdict.explanation.empty()) continue;  // the LLM's own words
       if (w.verdict.label == "abnormal")
         w.verdict.explanation = "looks like " + readable_class(w.verdict.condition) +
-                                (probs ? " (p = " + fmt_p(w.verdict.p_abnormal) + ")" : "");
+                                (probs ? " (p = " + fmt_p(w.verdict.p_abnormal) + ")" : "") +
+                                (w.verdict.evidence.empty() ? "" : "; " + w.verdict.evidence);
+      else if (!w.verdict.overruled_condition.empty())
+        w.verdict.explanation = "reads as " + readable_class(w.verdict.overruled_condition) + ", but " + w.verdict.evidence;
       else
         w.verdict.explanation = "ordinary activity" +
                                 (w.verdict.activity.empty() ? "" : " (" + readable_class(w.verdict.activity) + ")");
@@ -427,7 +487,7 @@ ClipVerdict Detector::judge(const Motion& joints) const {
   return judge(motion::compute_features(joints));
 }
 
-ClipVerdict Detector::judge_descriptions(const std::vector<TimedText>& d) const {
+ClipVerdict Detector::judge_descriptions(const std::vector<TimedText>& d, const motion::Features* features) const {
   if (impl_->o.backend == "visual") throw UsageError("detect: the visual backend judges motion, not descriptions");
   if (d.empty()) throw InputError("detect: no descriptions to judge");
   std::vector<std::pair<std::int64_t, std::int64_t>> plan;
@@ -438,7 +498,15 @@ ClipVerdict Detector::judge_descriptions(const std::vector<TimedText>& d) const 
   }
   auto fb = impl_->o.fallback;
   if (fb == "visual") throw UsageError("detect: a visual fallback needs motion, not descriptions");
-  return impl_->run(nullptr, plan, texts, {}, plan.back().second);
+  if (features) {
+    if (features->frames < 1 || features->data.size() != static_cast<std::size_t>(features->frames) * motion::kFeatureDim)
+      throw InputError("detect: features must be (T, 263)");
+    for (auto& [b, e] : plan) {
+      b = std::clamp<std::int64_t>(b, 0, features->frames);
+      e = std::clamp<std::int64_t>(e, b, features->frames);
+    }
+  }
+  return impl_->run(features, plan, texts, {}, features ? features->frames : plan.back().second);
 }
 
 nlohmann::ordered_json verdict_json(const ClipVerdict& v) {
@@ -471,12 +539,15 @@ nlohmann::ordered_json verdict_json(const ClipVerdict& v) {
     x["confidence"] = num(w.verdict.confidence);
     x["p_abnormal"] = num(w.verdict.p_abnormal);
     x["activity"] = str_or_null(w.verdict.activity);
+    x["evidence"] = str_or_null(w.verdict.evidence);
+    x["overruled_condition"] = str_or_null(w.verdict.overruled_condition);
     x["explanation"] = w.verdict.explanation;
     x["backend"] = str_or_null(w.backend);
     x["error"] = str_or_null(w.error);
     x["tokens"] = w.tokens;
     j["windows"].push_back(x);
   }
+  j["kinematic_check"] = v.kinematic_check;
   j["models"] = v.models;
   return j;
 }

@@ -27,8 +27,10 @@
 //            WindowVerdict::backend record who did.
 //
 // Per window: probabilities over the detector classes (classes.hpp: 28 corpus classes + stand) for the
-// embedded backends → p_abnormal = Σ P(condition classes), condition = the most probable
-// condition. Label abnormal when p_abnormal ≥ threshold (from the model's meta.json, tuned
+// embedded backends, weighed by the motion's kinematic evidence of each condition
+// (evidence.hpp; DetectorOptions::kinematic_check) → p_abnormal = Σ P(condition classes),
+// condition = the most probable condition. The LLM's condition is checked the same way: one
+// whose signature is absent is overruled (label normal, overruled_condition says which). Label abnormal when p_abnormal ≥ threshold (from the model's meta.json, tuned
 // on its validation split; DetectorOptions::threshold overrides it). The clip is abnormal when
 // any window is; its p_abnormal is the maximum over windows and its condition that of the
 // most abnormal window; abnormal_spans are the merged time spans of the abnormal windows.
@@ -74,6 +76,10 @@ struct DetectorOptions {
   // Load the describer (VQ-VAE + M2T). "visual": words for the explanation (skipped when the
   // M2T model is absent); "text"/"llm": false means judge_descriptions() only.
   bool describe = true;
+  // Weigh each window's conditions by the kinematic evidence of the motion (evidence.hpp): a
+  // condition whose physical signature is absent loses most of its probability. Needs the
+  // motion (judge(features / joints), or judge_descriptions with features).
+  bool kinematic_check = true;
 };
 
 struct Verdict {
@@ -86,6 +92,11 @@ struct Verdict {
   // Embedded backends: the probabilities behind the verdict, parallel to class_names()
   // (classes.hpp); for a clip, those of its most abnormal window. Empty for the LLM.
   std::vector<double> probabilities;
+  // Kinematic evidence (DetectorOptions::kinematic_check): for an abnormal verdict, what the
+  // motion shows of its condition; for a normal one whose words alone said a condition, why
+  // the motion contradicts it. "" when not checked.
+  std::string evidence;
+  std::string overruled_condition;  // the condition the words said and the motion contradicted
 };
 
 struct WindowVerdict {
@@ -111,6 +122,7 @@ struct ClipVerdict {
   std::string backend;              // who answered (the fallback's name if every window fell back,
                                     // "mixed" if some did)
   std::string error;                // non-empty: the clip could not be judged (label "")
+  bool kinematic_check = false;     // the windows were weighed by kinematic evidence
   nlohmann::ordered_json models;    // name → {"dir", "version"/"crc32", ...}
 };
 
@@ -133,7 +145,10 @@ class Detector {
     double start_s = 0, end_s = 0;
     std::string text;
   };
-  ClipVerdict judge_descriptions(const std::vector<TimedText>& descriptions) const;
+  // `features` (optional, the motion the descriptions were made from, 20 fps rows on the
+  // descriptions' clock) lets the kinematic check run.
+  ClipVerdict judge_descriptions(const std::vector<TimedText>& descriptions,
+                                 const motion::Features* features = nullptr) const;
 
  private:
   struct Impl;
@@ -148,7 +163,8 @@ std::vector<std::pair<std::int64_t, std::int64_t>> plan_windows(std::int64_t row
 // {"label", "condition", "confidence", "p_abnormal", "explanation", "activity", "backend",
 //  "backend_requested", "error", "duration_s", "abnormal_spans": [...],
 //  "windows": [{"start_s", "end_s", "description", "label", "condition", "confidence",
-//               "p_abnormal", "activity", "backend", "error", "tokens"}], "models": {...}}
+//               "p_abnormal", "activity", "evidence", "overruled_condition", "backend", "error",
+//               "tokens"}], "kinematic_check", "models": {...}}
 nlohmann::ordered_json verdict_json(const ClipVerdict& v);
 
 // A motion file for detection: .npy features (T,263) as they are, anything else through

@@ -192,7 +192,7 @@ nlohmann::ordered_json eval_detect(const EvalDetectTask& t) {
       ClipVerdict v;
       try {
         if (!clip_error[i].empty()) throw InputError(clip_error[i]);
-        v = b == "visual" ? det->judge(feats[i]) : det->judge_descriptions(texts[i]);
+        v = b == "visual" ? det->judge(feats[i]) : det->judge_descriptions(texts[i], &feats[i]);
       } catch (const InputError& e) {
         v.error = e.what();
       }

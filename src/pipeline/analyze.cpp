@@ -158,6 +158,7 @@ nlohmann::ordered_json options_json(const AnalyzeOptions& o) {
           {"fallback", o.detector.fallback},
           {"window_s", o.detector.window_s},
           {"stride_s", o.detector.stride_s},
+          {"kinematic_check", o.detector.kinematic_check},
           {"image_cues", o.image_cues},
           {"close_after_s", o.close_after_s},
           {"max_frames", o.max_frames}};

@@ -99,6 +99,8 @@ nlohmann::ordered_json window_json(const detect::WindowVerdict& w, double offset
   j["confidence"] = number_or_null(w.verdict.confidence);
   j["p_abnormal"] = number_or_null(w.verdict.p_abnormal);
   j["explanation"] = w.verdict.explanation;
+  if (!w.verdict.evidence.empty()) j["evidence"] = w.verdict.evidence;
+  if (!w.verdict.overruled_condition.empty()) j["overruled_condition"] = w.verdict.overruled_condition;
   j["backend"] = w.backend;
   if (!w.error.empty()) j["error"] = w.error;
   return j;

@@ -1,5 +1,10 @@
 // The detector's windows, aggregation, bad input and LLM failure handling
 // (src/detect/detector.hpp), with a small text model and a loopback LLM server.
+// Eigen (through the synthetic generator) before httplib: the socket headers httplib pulls in
+// define macros that break Eigen's product kernels when they come first.
+#include "oad2d/motion/humanml3d_features.hpp"
+#include "oad2d/synth/generator.hpp"
+
 #include <httplib.h>
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -293,4 +298,66 @@ TEST(Detector, UnusableLlmAnswerIsAFailure) {
   const auto v = d::Detector::load(o).judge_descriptions({{0, 4, "a person walks forward"}});
   EXPECT_EQ(v.verdict.label, "");
   EXPECT_NE(v.error.find("unusable LLM answer"), std::string::npos) << v.error;
+}
+
+namespace {
+
+oad2d::motion::Features features_of(oad2d::synth::ActionId a, int index) {
+  return oad2d::motion::compute_features(oad2d::synth::generate_chain(7, index, {a}, 0).joints);
+}
+
+}  // namespace
+
+TEST(Detector, LlmConditionWithoutItsSignatureIsOverruled) {
+  oad2d::test::TempDir tmp;
+  Server s;
+  s.answer = R"({"label": "abnormal", "condition": "chest_pain", "explanation": "hands on the chest"})";
+  auto o = text_options(make_text_model(tmp));
+  o.backend = "llm";
+  o.llm.url = "http://127.0.0.1:" + std::to_string(s.port);
+  const auto det = d::Detector::load(o);
+  // A person turning on the spot: no hand ever comes to the chest, whatever the model says.
+  const auto turn = features_of(oad2d::synth::ActionId::TurnAround, 3);
+  const auto v = det.judge_descriptions({{0, 2, "a person holds the chest"}}, &turn);
+  EXPECT_TRUE(v.kinematic_check);
+  EXPECT_EQ(v.verdict.label, "normal");
+  ASSERT_EQ(v.windows.size(), 1u);
+  EXPECT_EQ(v.windows[0].verdict.overruled_condition, "chest_pain");
+  EXPECT_NE(v.windows[0].verdict.evidence.find("chest"), std::string::npos) << v.windows[0].verdict.evidence;
+  EXPECT_NE(v.verdict.explanation.find("read as chest pain"), std::string::npos) << v.verdict.explanation;
+  // A person holding the chest keeps the verdict, with the evidence in words.
+  const auto pain = features_of(oad2d::synth::ActionId::ChestPain, 3);
+  const auto w = det.judge_descriptions({{0, 4, "a person holds the chest"}}, &pain);
+  EXPECT_EQ(w.verdict.label, "abnormal");
+  EXPECT_EQ(w.verdict.condition, "chest_pain");
+  EXPECT_NE(w.windows[0].verdict.evidence.find("held to the chest"), std::string::npos) << w.windows[0].verdict.evidence;
+  // Without the check, the words alone decide.
+  o.kinematic_check = false;
+  const auto words = d::Detector::load(o).judge_descriptions({{0, 2, "a person holds the chest"}}, &turn);
+  EXPECT_FALSE(words.kinematic_check);
+  EXPECT_EQ(words.verdict.label, "abnormal");
+  EXPECT_TRUE(d::verdict_json(words)["windows"][0]["overruled_condition"].is_null());
+}
+
+// Issue #6: real capture of ordinary activity (the HumanML3D sample, every CMU take) comes out
+// normal with both embedded backends and the shipped models.
+TEST(Detector, RealOrdinaryCaptureIsNormal) {
+  OAD2D_REQUIRE_FIXTURES(dir, "");
+  std::vector<std::string> files = {dir + "/humanml3d/new_joints_012314.npy"};
+  for (const char* take : {"03_02", "08_01", "09_03", "16_01"}) files.push_back(dir + "/cmu/" + take + ".bvh");
+  for (const char* backend : {"text", "visual"}) {
+    d::DetectorOptions o;
+    const std::string models = oad2d::test::source_dir() + "/models/";
+    o.text_model_dir = models + "detector-text";
+    o.visual_model_dir = models + "detector-visual";
+    o.m2t_dir = models + "m2t";
+    o.vqvae_dir = models + "vqvae";
+    o.backend = backend;
+    const auto det = d::Detector::load(o);
+    for (const auto& f : files) {
+      const auto j = d::detect_file(det, f);
+      EXPECT_EQ(j["label"], "normal") << backend << " " << f << ": " << j["explanation"];
+      EXPECT_TRUE(j["kinematic_check"].get<bool>());
+    }
+  }
 }

@@ -80,13 +80,14 @@ TEST(AnalyzeCli, RealClipPeopleFoundTrackedAndJudged) {
     EXPECT_FALSE(p["windows"].empty());
   }
   EXPECT_GE(judged, 1) << result.dump(2);
-  // People walking through a hall should all be judged normal. They are not yet: the describer,
-  // trained on synthetic motion only, reads some of these small, top-down walkers' lifted
-  // motion as gestures (back pain, stretching); docs/analyze.md "Real clips" has the figures.
-  // What is checked here is that every stage ran and the verdict is consistent everywhere.
+  // People walking through a hall are judged normal. The describer still reads some of these
+  // small, top-down walkers' lifted motion as gestures (a yawn, chest pain); the kinematic check
+  // (detect/evidence.hpp) finds no hand at the face or chest and overrules the words.
   const std::string label = result["verdict"]["label"];
   std::cout << "[ vtest ] verdict " << result["verdict"].dump() << "\n";
-  EXPECT_TRUE(label == "normal" || label == "abnormal") << label;
+  EXPECT_EQ(label, "normal") << result["verdict"].dump(2);
+  for (const auto& p : result["people"])
+    if (p["status"] == "judged") EXPECT_EQ(p["verdict"]["label"], "normal") << p.dump(2);
   ASSERT_TRUE(fs::exists(out + "/report.html"));
   const std::string html = read_text(out + "/report.html");
   EXPECT_NE(html.find(label == "normal" ? "Normal daily behaviour" : "Abnormal behaviour"), std::string::npos);

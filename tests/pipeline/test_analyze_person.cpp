@@ -87,8 +87,9 @@ TEST(AnalyzePerson, SyntheticFallIsAbnormalWithItsTimeSpan) {
 }
 
 // Everyday actions through the lifted path: the describer misreads some of them (a pick-up as
-// a cough, a drink as a yawn: measured 6 of 8 normal, docs/analyze.md), so the test guards that
-// level rather than asking for none.
+// a cough, a drink as a yawn). The kinematic check overrules the cough (no hand at the face);
+// a drink does bring the hand to the mouth, so a yawn read there stands: measured 7 of 8
+// normal (docs/analyze.md), and the test guards that level.
 TEST(AnalyzePerson, SyntheticEverydayMotionIsNormal) {
   int normal = 0, total = 0;
   for (auto action : {synth::ActionId::Walk, synth::ActionId::SitDown, synth::ActionId::PickUp,
@@ -101,7 +102,7 @@ TEST(AnalyzePerson, SyntheticEverydayMotionIsNormal) {
     ++total;
     normal += r.abnormal ? 0 : 1;
   }
-  EXPECT_GE(normal, total - 2);
+  EXPECT_GE(normal, total - 1);
 }
 
 TEST(AnalyzePerson, TooShortTrackIsReportedNotJudged) {

@@ -1,0 +1,87 @@
+#pragma once
+// Kinematic evidence: what the body must do for a condition to be believed.
+//
+// The describer and the classifiers read motion as words; on real video, where lifted
+// landmarks are noisier than any training motion, they put the words of a gesture ("yawns",
+// "holds the lower back") on walking, standing or picking something up. Each of the 12
+// conditions has a physical signature that a 3-D skeleton shows directly — a hand held at the
+// head for a cough, behind the lower back for back pain; a fall is an upright body that ends
+// low within seconds — so a condition whose signature is absent from a window is very
+// unlikely whatever the words say. The detector multiplies such a condition's probability by
+// kMissingEvidenceLikelihood and renormalises (a likelihood ratio, not a hard rule: a
+// condition with overwhelming text support and no evidence can still lose to "normal" only
+// by as much as the evidence says).
+//
+// Signatures and thresholds (measured on the synthetic corpus's true-class clips and on real
+// video in docs/detection.md, "Kinematic evidence"):
+//   sneeze_cough, yawn, blow_nose, fan_self
+//                     a wrist within 0.35 m of the head joint for ≥ 0.5 s
+//   headache          the same for ≥ 1.5 s (the hand is held, not brushed past)
+//   neck_pain         a wrist within 0.25 m of the neck (or head) joint for ≥ 1.5 s
+//   chest_pain        a wrist within 0.30 m of spine3 for ≥ 1.5 s
+//   back_pain         a wrist within 0.30 m of spine1 and ≥ 5 cm behind it for ≥ 1.5 s
+//   stretch_oneself   both wrists above the head, or both ≥ 0.55 m out to the side of spine3,
+//                     for ≥ 0.5 s
+//   nausea_vomiting   the trunk bent ≥ 25° forward for ≥ 0.5 s
+//   falling_down      a frame of the window where the body is down (pelvis < 0.35 m above the
+//                     lowest foot joint, or trunk tilted > 55° with the pelvis < 0.55 m up)
+//                     with an upright frame (pelvis > 0.65 m up, trunk < 35° from vertical)
+//                     at most 3 s before it — a person found lying is not a fall seen
+//   staggering        moving (median pelvis speed ≥ 0.15 m/s) with a swaying trunk (standard
+//                     deviation of its sideways lean, 1 s trend removed, ≥ 2.5°)
+// Heights are taken from the pelvis to the feet, so they do not depend on the trajectory
+// model's estimate of the floor.
+//
+//   oad2d::detect::MotionEvidence ev(joints);            // HumanML3D-22, 20 fps
+//   auto c = ev.check("back_pain", 40, 120);             // rows [40, 120)
+//   if (!c.supported) std::cout << c.finding << "\n";   // "no hand is held behind the lower back"
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "oad2d/core/motion.hpp"
+
+namespace oad2d::detect {
+
+// Likelihood of a condition's motion lacking its signature, relative to having it.
+// 0.005: on the synthetic corpus every signature is present in ≥ 98 % of its condition's clips
+// whose generator always draws it (docs/detection.md); the text classifier's probabilities on
+// real-video descriptions reach 0.98–0.99 for wrong conditions, which 0.02 did not outweigh.
+constexpr double kMissingEvidenceLikelihood = 0.005;
+
+struct EvidenceCheck {
+  bool checked = false;    // the condition has a signature (false: "supported" says nothing)
+  bool supported = true;   // the signature is present in the rows asked about
+  std::string finding;     // what the motion shows, in words, either way
+};
+
+class MotionEvidence {
+ public:
+  // HumanML3D-22 joint positions (Y up, metres); rows are frames at joints.fps (20 for the
+  // detector, parallel to its feature rows). InputError for another skeleton.
+  explicit MotionEvidence(const Motion& joints);
+
+  // The signature of `condition` (a class name of classes.hpp) over rows [begin, end), clipped
+  // to the motion. Normal classes and unknown names: checked = false, supported = true.
+  EvidenceCheck check(const std::string& condition, std::int64_t begin, std::int64_t end) const;
+
+  std::int64_t frames() const { return static_cast<std::int64_t>(pelvis_height_.size()); }
+
+ private:
+  double fps_ = 20;
+  // Per frame.
+  std::vector<double> hand_head_, hand_neck_, hand_chest_, hand_back_;  // metres (the nearer wrist)
+  std::vector<int> hand_head_side_, hand_neck_side_, hand_chest_side_, hand_back_side_;  // 0 left, 1 right
+  std::vector<char> arms_up_;
+  std::vector<double> trunk_forward_deg_, trunk_tilt_deg_, trunk_roll_deg_;
+  std::vector<double> pelvis_height_;  // above the lowest foot joint, metres
+  std::vector<double> pelvis_x_, pelvis_z_;
+};
+
+// Re-weights class probabilities (parallel to class_names()) by the evidence of each
+// condition over rows [begin, end): a condition without its signature is multiplied by
+// kMissingEvidenceLikelihood, then all are renormalised.
+std::vector<double> weigh_by_evidence(const std::vector<double>& probabilities, const MotionEvidence& evidence,
+                                      std::int64_t begin, std::int64_t end);
+
+}  // namespace oad2d::detect

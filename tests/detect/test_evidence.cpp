@@ -1,0 +1,197 @@
+// Kinematic evidence (evidence.hpp): each condition's signature is found in generated clips of
+// that condition and absent from the ordinary activities it is mistaken for on real video, and
+// hand-built motions flip each check where its threshold says.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+
+#include "oad2d/core/error.hpp"
+#include "oad2d/detect/classes.hpp"
+#include "oad2d/detect/evidence.hpp"
+#include "oad2d/synth/generator.hpp"
+
+namespace {
+
+using oad2d::Motion;
+using oad2d::detect::EvidenceCheck;
+using oad2d::detect::MotionEvidence;
+using oad2d::synth::ActionId;
+
+constexpr int kClipsPerClass = 10;
+
+// Clip i of seed 7 with `a` as its only action (a stand-still lead-in where it needs one).
+oad2d::synth::SynthClip clip_of(ActionId a, int i) { return oad2d::synth::generate_chain(7, 100 + i, {a}, 0); }
+
+// Fraction of clips of `a` whose main segment shows the signature of `condition`.
+double supported_fraction(ActionId a, const std::string& condition) {
+  int yes = 0;
+  for (int i = 0; i < kClipsPerClass; ++i) {
+    const auto c = clip_of(a, i);
+    const MotionEvidence ev(c.joints);
+    const auto& seg = c.segments.at(0);
+    const auto b = static_cast<std::int64_t>(std::floor(seg.start * 20)), e = static_cast<std::int64_t>(std::ceil(seg.end * 20)) + 1;
+    const EvidenceCheck k = ev.check(condition, b, e);
+    EXPECT_TRUE(k.checked) << condition;
+    EXPECT_FALSE(k.finding.empty()) << condition;
+    yes += k.supported ? 1 : 0;
+  }
+  return static_cast<double>(yes) / kClipsPerClass;
+}
+
+struct Case {
+  ActionId action;
+  const char* condition;
+};
+
+TEST(KinematicEvidence, EveryConditionShowsItsSignature) {
+  // The cough, yawn covers and the like are optional in the generator (85 %, 80 % of clips):
+  // those clips have no hand at the face and are allowed to miss.
+  const Case cases[] = {{ActionId::SneezeCough, "sneeze_cough"}, {ActionId::Staggering, "staggering"},
+                        {ActionId::FallingDown, "falling_down"}, {ActionId::Headache, "headache"},
+                        {ActionId::ChestPain, "chest_pain"},     {ActionId::BackPain, "back_pain"},
+                        {ActionId::NeckPain, "neck_pain"},       {ActionId::NauseaVomiting, "nausea_vomiting"},
+                        {ActionId::FanSelf, "fan_self"},         {ActionId::Yawn, "yawn"},
+                        {ActionId::StretchOneself, "stretch_oneself"}, {ActionId::BlowNose, "blow_nose"}};
+  for (const auto& c : cases) {
+    const double f = supported_fraction(c.action, c.condition);
+    const bool optional_cover = c.action == ActionId::SneezeCough || c.action == ActionId::Yawn;
+    EXPECT_GE(f, optional_cover ? 0.6 : 0.9) << c.condition;
+  }
+}
+
+TEST(KinematicEvidence, OrdinaryLookalikesLackTheSignature) {
+  // The pairs the describer confused on real video (docs/detection.md): walking read as a yawn
+  // or staggering... the ordinary action must not show the condition's signature.
+  const Case cases[] = {{ActionId::Walk, "yawn"},       {ActionId::Walk, "back_pain"},
+                        {ActionId::Walk, "falling_down"}, {ActionId::SitDown, "falling_down"},
+                        {ActionId::PickUp, "back_pain"},  {ActionId::Walk, "stretch_oneself"},
+                        {ActionId::LookAround, "neck_pain"}, {ActionId::TurnAround, "staggering"},
+                        {ActionId::Clap, "chest_pain"}};
+  for (const auto& c : cases) EXPECT_LE(supported_fraction(c.action, c.condition), 0.1) << c.condition;
+}
+
+// A still standing body, T frames: the first frame of a generated turn clip, repeated.
+Motion standing(std::int64_t T) {
+  const auto c = clip_of(ActionId::TurnAround, 0);
+  Motion m = c.joints;
+  m.positions.assign(c.joints.positions.begin(), c.joints.positions.begin() + 22 * 3);
+  for (std::int64_t t = 1; t < T; ++t) m.positions.insert(m.positions.end(), m.positions.begin(), m.positions.begin() + 22 * 3);
+  return m;
+}
+
+void set(Motion& m, std::int64_t t, int j, const float* p) {
+  for (int k = 0; k < 3; ++k) m.joint(t, j)[k] = p[k];
+}
+
+TEST(KinematicEvidence, HandAtTheFaceMustBeHeldLongEnough) {
+  Motion m = standing(80);
+  EXPECT_FALSE(MotionEvidence(m).check("sneeze_cough", 0, 80).supported);
+  // The right wrist 10 cm in front of the head for 0.3 s: a brush past, not a cover.
+  auto put_hand = [&](Motion& x, std::int64_t a, std::int64_t b) {
+    for (std::int64_t t = a; t < b; ++t) {
+      const float* h = x.joint(t, 15);
+      const float w[3] = {h[0], h[1] - 0.05f, h[2] + 0.1f};
+      set(x, t, 21, w);
+    }
+  };
+  Motion brief = m;
+  put_hand(brief, 20, 26);
+  const auto k1 = MotionEvidence(brief).check("sneeze_cough", 0, 80);
+  EXPECT_FALSE(k1.supported);
+  EXPECT_NE(k1.finding.find("only"), std::string::npos) << k1.finding;
+  Motion held = m;
+  put_hand(held, 20, 40);  // 1.0 s
+  const auto k2 = MotionEvidence(held).check("sneeze_cough", 0, 80);
+  EXPECT_TRUE(k2.supported) << k2.finding;
+  EXPECT_NE(k2.finding.find("right hand"), std::string::npos) << k2.finding;
+  // A headache needs the hand held 1.5 s: 1.0 s is not enough, 2.0 s is.
+  EXPECT_FALSE(MotionEvidence(held).check("headache", 0, 80).supported);
+  Motion longer = m;
+  put_hand(longer, 20, 60);
+  EXPECT_TRUE(MotionEvidence(longer).check("headache", 0, 80).supported);
+  // Outside the rows asked about, it does not count.
+  EXPECT_FALSE(MotionEvidence(held).check("sneeze_cough", 45, 80).supported);
+}
+
+// Lowers the whole body by `drop` metres (pelvis and trunk) and lays the trunk flat along +z.
+void lie_down(Motion& m, std::int64_t t) {
+  const float* pelvis = m.joint(t, 0);
+  const float p0[3] = {pelvis[0], pelvis[1], pelvis[2]};
+  float lowest = 1e9f;
+  for (int j : {7, 8, 10, 11}) lowest = std::min(lowest, m.joint(t, j)[1]);
+  for (int j = 0; j < 22; ++j) {
+    float* q = m.joint(t, j);
+    const float up = q[1] - p0[1];
+    // Rotate the body 90° about the x axis through the pelvis: height becomes depth.
+    q[1] = lowest + 0.12f + 0.0f * up;
+    q[2] = p0[2] + up;
+  }
+}
+
+TEST(KinematicEvidence, AFallIsUprightThenDownWithinSeconds) {
+  Motion fall = standing(200);
+  for (std::int64_t t = 40; t < 200; ++t) lie_down(fall, t);
+  const MotionEvidence ev(fall);
+  EXPECT_TRUE(ev.check("falling_down", 20, 100).supported) << ev.check("falling_down", 20, 100).finding;
+  // The window may start just after the drop: the 3 s before it still count.
+  EXPECT_TRUE(ev.check("falling_down", 41, 100).supported);
+  // Only lying, more than 3 s after standing: not a fall seen.
+  const auto late = ev.check("falling_down", 120, 200);
+  EXPECT_FALSE(late.supported);
+  EXPECT_NE(late.finding.find("lying"), std::string::npos) << late.finding;
+  Motion lying = standing(80);
+  for (std::int64_t t = 0; t < 80; ++t) lie_down(lying, t);
+  EXPECT_FALSE(MotionEvidence(lying).check("falling_down", 0, 80).supported);
+  EXPECT_FALSE(MotionEvidence(standing(80)).check("falling_down", 0, 80).supported);
+}
+
+TEST(KinematicEvidence, StaggeringNeedsMovement) {
+  const auto k = MotionEvidence(standing(80)).check("staggering", 0, 80);
+  EXPECT_FALSE(k.supported);
+  EXPECT_NE(k.finding.find("standing still"), std::string::npos) << k.finding;
+}
+
+TEST(KinematicEvidence, NormalClassesAreNotChecked) {
+  const MotionEvidence ev(standing(40));
+  const auto k = ev.check("walk", 0, 40);
+  EXPECT_FALSE(k.checked);
+  EXPECT_TRUE(k.supported);
+  EXPECT_FALSE(ev.check("no_such_class", 0, 40).checked);
+}
+
+TEST(KinematicEvidence, RejectsOtherSkeletons) {
+  Motion m;
+  m.num_joints = 25;
+  m.joint_set = "ntu25";
+  m.positions.assign(25 * 3 * 4, 0.f);
+  EXPECT_THROW(MotionEvidence{m}, oad2d::InputError);
+}
+
+TEST(KinematicEvidence, WeighingMovesProbabilityOffUnsupportedConditions) {
+  const auto names = oad2d::detect::class_names();
+  std::vector<double> p(names.size(), 0.1 / (names.size() - 1));
+  const auto cough = std::find(names.begin(), names.end(), "sneeze_cough") - names.begin();
+  p[cough] = 0.9;
+  const MotionEvidence ev(standing(80));
+  const auto w = oad2d::detect::weigh_by_evidence(p, ev, 0, 80);
+  ASSERT_EQ(w.size(), p.size());
+  EXPECT_NEAR(std::accumulate(w.begin(), w.end(), 0.0), 1.0, 1e-9);
+  EXPECT_LT(w[cough], 0.1);  // 0.9 × 0.005, against the normal classes' 0.06
+  double p_abnormal = 0;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (oad2d::detect::is_condition(names[i])) p_abnormal += w[i];
+  EXPECT_LT(p_abnormal, 0.5);
+  // With the hand at the face the cough keeps its probability.
+  Motion m = standing(80);
+  for (std::int64_t t = 10; t < 40; ++t) {
+    const float* h = m.joint(t, 15);
+    const float wr[3] = {h[0], h[1] - 0.05f, h[2] + 0.1f};
+    set(m, t, 20, wr);
+  }
+  const auto kept = oad2d::detect::weigh_by_evidence(p, MotionEvidence(m), 0, 80);
+  EXPECT_GT(kept[cough], 0.8);
+  EXPECT_THROW(oad2d::detect::weigh_by_evidence({0.5, 0.5}, ev, 0, 80), oad2d::Error);
+}
+
+}  // namespace

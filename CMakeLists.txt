@@ -72,6 +72,11 @@ if(TARGET oad2d_vision)
   set_property(SOURCE src/vision/model_paths.cpp APPEND PROPERTY COMPILE_DEFINITIONS
     OAD2D_SOURCE_DIR="${CMAKE_SOURCE_DIR}" OAD2D_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}")
 endif()
+if(TARGET oad2d_language)
+  # Where language/m2t_tasks.cpp's default_model_dir looks after $OAD2D_MODEL_DIR and ./models.
+  set_property(SOURCE src/language/m2t_tasks.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+    OAD2D_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()
 
 add_library(oad2d INTERFACE)
 target_link_libraries(oad2d INTERFACE ${OAD2D_MODULES})

@@ -181,11 +181,14 @@ struct Detector::Impl {
   }
 
   ClipVerdict run(const motion::Features* f, std::vector<std::pair<std::int64_t, std::int64_t>> plan,
-                  std::vector<std::string> texts, std::vector<std::vector<int>> toks, std::int64_t rows) const {
-    // The evidence is read off the joints the features encode (recover_from_ric keeps every
-    // body-relative position, heights and speeds the checks use).
+                  std::vector<std::string> texts, std::vector<std::vector<int>> toks, std::int64_t rows,
+                  const Motion* joints = nullptr) const {
+    // The evidence is read off the joints when given (frame t ↔ feature row t), else off the
+    // joints the features encode (recover_from_ric keeps every body-relative position, and the
+    // heights and speeds the checks use).
     std::optional<MotionEvidence> evidence;
-    if (o.kinematic_check && f) evidence.emplace(motion::recover_from_ric(*f));
+    if (o.kinematic_check && joints) evidence.emplace(*joints);
+    else if (o.kinematic_check && f) evidence.emplace(motion::recover_from_ric(*f));
     const MotionEvidence* ev = evidence ? &*evidence : nullptr;
     ClipVerdict cv;
     cv.backend_requested = o.backend;
@@ -456,7 +459,9 @@ Detector Detector::load(const DetectorOptions& options) {
   return Detector(std::move(impl));
 }
 
-ClipVerdict Detector::judge(const motion::Features& f) const {
+ClipVerdict Detector::judge(const motion::Features& f) const { return judge_features(f, nullptr); }
+
+ClipVerdict Detector::judge_features(const motion::Features& f, const Motion* joints) const {
   if (f.frames < 1 || f.data.size() != static_cast<std::size_t>(f.frames) * motion::kFeatureDim)
     throw InputError("detect: features must be (T, 263), got " + std::to_string(f.data.size()) + " values for " +
                      std::to_string(f.frames) + " rows");
@@ -476,7 +481,7 @@ ClipVerdict Detector::judge(const motion::Features& f) const {
       toks.push_back(std::move(w.tokens));
     }
   }
-  return impl_->run(&f, plan, texts, toks, f.frames);
+  return impl_->run(&f, plan, texts, toks, f.frames, joints);
 }
 
 ClipVerdict Detector::judge(const Motion& joints) const {
@@ -484,7 +489,7 @@ ClipVerdict Detector::judge(const Motion& joints) const {
     if (!std::isfinite(joints.positions[i]))
       throw InputError("detect: joint " + std::to_string((i / 3) % std::max(1, joints.num_joints)) + " of frame " +
                        std::to_string(i / 3 / std::max(1, joints.num_joints)) + " is not finite (NaN joints: fill or drop occluded frames first)");
-  return judge(motion::compute_features(joints));
+  return judge_features(motion::compute_features(joints), &joints);
 }
 
 ClipVerdict Detector::judge_descriptions(const std::vector<TimedText>& d, const motion::Features* features) const {

@@ -137,7 +137,9 @@ class Detector {
 
   // Features (T,263) at 20 fps.
   ClipVerdict judge(const motion::Features& features) const;
-  // HumanML3D-22 joints at 20 fps (≥ 2 frames); features are computed first.
+  // HumanML3D-22 joints at 20 fps (≥ 2 frames); features are computed first. The kinematic
+  // check reads these joints, and their per-joint confidence when present (a gait is not
+  // judged from feet that were out of view).
   ClipVerdict judge(const Motion& joints) const;
   // Descriptions already made (text / llm backends only; UsageError for "visual"): one
   // window per entry, times as given.
@@ -153,6 +155,7 @@ class Detector {
  private:
   struct Impl;
   explicit Detector(std::unique_ptr<Impl> impl);
+  ClipVerdict judge_features(const motion::Features& features, const Motion* joints) const;
   std::unique_ptr<Impl> impl_;
 };
 

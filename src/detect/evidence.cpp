@@ -26,7 +26,7 @@ constexpr double kBriefHold_s = 0.5, kHeldHold_s = 1.5;
 constexpr double kBendDeg = 25;
 constexpr double kDownPelvis = 0.35, kDownTiltDeg = 55, kDownTiltPelvis = 0.55;
 constexpr double kUprightPelvis = 0.65, kUprightTiltDeg = 35, kFallLookback_s = 3.0;
-constexpr double kMovingSpeed = 0.15, kSwayDeg = 2.5, kTrend_s = 1.0;
+constexpr double kMovingSpeed = 0.15, kSwayDeg = 2.5, kTrend_s = 1.0, kFeetSeen = 0.5;
 
 using V3 = Eigen::Vector3d;
 
@@ -86,6 +86,8 @@ MotionEvidence::MotionEvidence(const Motion& m) {
     v->resize(T);
   for (auto* v : {&hand_head_side_, &hand_neck_side_, &hand_chest_side_, &hand_back_side_}) v->resize(T);
   arms_up_.resize(T);
+  feet_seen_.assign(T, 1);
+  const bool has_confidence = static_cast<std::int64_t>(m.confidence.size()) == T * 22;
   const V3 up(0, 1, 0);
   for (std::int64_t t = 0; t < T; ++t) {
     // The body's facing, as HumanML3D defines it: up × (right − left) of hips and shoulders.
@@ -126,6 +128,11 @@ MotionEvidence::MotionEvidence(const Motion& m) {
     double lowest_foot = std::numeric_limits<double>::infinity();
     for (int j : {kLAnkle, kRAnkle, kLFoot, kRFoot}) lowest_foot = std::min(lowest_foot, at(m, t, j).y());
     pelvis_height_[t] = pelvis.y() - lowest_foot;
+    if (has_confidence) {
+      double c = 0;
+      for (int j : {kLAnkle, kRAnkle, kLFoot, kRFoot}) c += m.confidence[t * 22 + j];
+      feet_seen_[t] = c / 4 >= kFeetSeen;
+    }
     pelvis_x_[t] = pelvis.x();
     pelvis_z_[t] = pelvis.z();
   }
@@ -209,12 +216,19 @@ EvidenceCheck MotionEvidence::check(const std::string& condition, std::int64_t b
       }
     }
     if (!c.supported)
-      c.finding = any_down ? "the body is low but was not seen upright in the 3 s before: lying, not a fall seen"
+      c.finding = any_down ? "the body is already low, with no upright frame in the 3 s before: lying, not a fall seen"
                            : "the body never gets down to the floor";
   } else if (condition == "staggering") {
     if (end - begin < 3) {
       c.supported = false;
       c.finding = "too short to see a gait";
+      return c;
+    }
+    std::int64_t seen = 0;
+    for (std::int64_t t = begin; t < end; ++t) seen += feet_seen_[t] ? 1 : 0;
+    if (2 * seen < end - begin) {
+      c.supported = false;
+      c.finding = "the feet are out of view or hidden for most of the window, so there is no gait to judge";
       return c;
     }
     const double sigma = kTrend_s * fps_;

@@ -28,7 +28,9 @@
 //                     with an upright frame (pelvis > 0.65 m up, trunk < 35° from vertical)
 //                     at most 3 s before it — a person found lying is not a fall seen
 //   staggering        moving (median pelvis speed ≥ 0.15 m/s) with a swaying trunk (standard
-//                     deviation of its sideways lean, 1 s trend removed, ≥ 2.5°)
+//                     deviation of its sideways lean, 1 s trend removed, ≥ 2.5°), the feet seen
+//                     (mean ankle/foot confidence ≥ 0.5, when the motion has confidences) in at
+//                     least half the window: legs guessed below the frame's edge are no gait
 // Heights are taken from the pelvis to the feet, so they do not depend on the trajectory
 // model's estimate of the floor.
 //
@@ -76,6 +78,7 @@ class MotionEvidence {
   std::vector<double> trunk_forward_deg_, trunk_tilt_deg_, trunk_roll_deg_;
   std::vector<double> pelvis_height_;  // above the lowest foot joint, metres
   std::vector<double> pelvis_x_, pelvis_z_;
+  std::vector<char> feet_seen_;  // all 1 when the motion has no confidences
 };
 
 // Re-weights class probabilities (parallel to class_names()) by the evidence of each

@@ -64,7 +64,16 @@ nlohmann::json read_json_file(const std::string& path) {
 
 std::string default_model_dir(const std::string& name) {
   if (const char* env = std::getenv("OAD2D_MODEL_DIR"); env && *env) return (fs::path(env) / name).string();
-  return (fs::path("models") / name).string();
+  const fs::path here = fs::path("models") / name;
+  std::error_code ec;
+  if (fs::is_directory(here, ec)) return here.string();
+  // Run from elsewhere (a user's own folder of videos): the shipped models of this build's
+  // source tree, so `oad2d analyze clip.mp4` works from any directory.
+  if (*OAD2D_SOURCE_DIR) {
+    const fs::path shipped = fs::path(OAD2D_SOURCE_DIR) / "models" / name;
+    if (fs::is_directory(shipped, ec)) return shipped.string();
+  }
+  return here.string();  // the error then names the conventional place
 }
 
 void apply_m2t_preset(const std::string& name, M2TConfig& m, M2TTrainConfig& t) {

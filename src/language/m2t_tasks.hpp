@@ -27,8 +27,9 @@
 //                           matches, rebuilt otherwise
 //   OUT/checkpoint.pt      while training (removed at the end unless keep_checkpoint)
 //
-// Default model folders (describe / eval-m2t without --model / --vqvae): $OAD2D_MODEL_DIR/<name>
-// when that variable is set, else models/<name> under the working directory.
+// Default model folders (describe / eval-m2t / detect / analyze without a model flag):
+// $OAD2D_MODEL_DIR/<name> when that variable is set, else models/<name> under the working
+// directory when it exists, else models/<name> of the source tree this binary was built from.
 #include <cstdint>
 #include <map>
 #include <string>
@@ -47,7 +48,7 @@ class VqVaeModel;
 
 namespace oad2d::language {
 
-// "m2t" → $OAD2D_MODEL_DIR/m2t or models/m2t (see above).
+// "m2t" → $OAD2D_MODEL_DIR/m2t, ./models/m2t or <source>/models/m2t (see above).
 std::string default_model_dir(const std::string& name);
 
 // Presets: "paper" (TM2T: 4+4 layers, d_model 512, 8 heads, FFN 2048, dropout 0.1) and "cpu"

@@ -25,6 +25,7 @@
 #include "oad2d/core/atomic_file.hpp"
 #include "oad2d/core/error.hpp"
 #include "oad2d/core/progress.hpp"
+#include "oad2d/language/m2t_tasks.hpp"
 #include "oad2d/core/version.hpp"
 #include "oad2d/pipeline/report_html.hpp"
 #include "oad2d/vision/pose_stream.hpp"
@@ -164,10 +165,7 @@ nlohmann::ordered_json options_json(const AnalyzeOptions& o) {
           {"max_frames", o.max_frames}};
 }
 
-std::string default_trajectory_dir() {
-  if (const char* env = std::getenv("OAD2D_MODEL_DIR")) return (fs::path(env) / "trajectory").string();
-  return "models/trajectory";
-}
+std::string default_trajectory_dir() { return language::default_model_dir("trajectory"); }
 
 }  // namespace
 

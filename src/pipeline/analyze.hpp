@@ -50,7 +50,11 @@ struct AnalyzeOptions {
   ThumbnailOptions thumbnails;
   std::int64_t max_frames = -1;       // −1: whole video
   double close_after_s = 2.0;         // a track unseen this long is judged (and a re-entry is a new person)
-  double min_person_s = 0;            // tracks shorter than this are ignored (0 = detector's min window)
+  // Tracks seen for less than this are listed, not judged (0 = the detector's min window). 2 s
+  // is HumanML3D's shortest motion (min_motion_len 40 frames at 20 fps, as in T2M-GPT / TM2T):
+  // the describer never learnt to put words to less, and on real video the tracks that short
+  // are passers-by and flickering false detections (docs/analyze.md).
+  double min_person_s = 2.0;
   bool report = true;
   bool progress = true;
   std::string command_line;

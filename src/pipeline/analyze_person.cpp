@@ -363,6 +363,7 @@ PersonMotionResult analyze_person(const PersonBuffer& person, cv::Size image_siz
     sj["end_s"] = r3(seg.start_time_s + (T > 0 ? (T - 1) / 20.0 : 0.0));
     sj["frames_20fps"] = T;
     sj["bridged_frames"] = static_cast<std::int64_t>(std::count(seg.bridged.begin(), seg.bridged.end(), 1));
+    if (seg.flipped_frames > 0) sj["upside_down_frames"] = seg.flipped_frames;
     if (static_cast<double>(T - 1) / 20.0 < backend.min_person_s || T < 2) {
       sj["status"] = "too_short";
       segments.push_back(sj);
@@ -374,6 +375,9 @@ PersonMotionResult analyze_person(const PersonBuffer& person, cv::Size image_siz
       const bool cues = backend.image_cues && !seg.cues.frames.empty();
       const trajectory::GlobalMotion g = backend.trajectory->predict(seg.motion, cues ? &seg.cues : nullptr);
       global = g.motion;
+      // The lifting's per-joint confidence travels with the joints: the detector's kinematic
+      // check must know which joints were seen (feet below the frame's edge are guesses).
+      if (global.frames() == seg.motion.motion.frames()) global.confidence = seg.motion.motion.confidence;
       used_cues = g.used_cues;
       smooth_root(global, backend.root_smooth_sigma_s);
     } else {

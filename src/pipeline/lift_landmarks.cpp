@@ -234,6 +234,8 @@ LiftResult lift_landmarks(const LandmarkTrack& track, const LiftOptions& o) {
     std::vector<double> bx(slots, 0), by(slots, 0), bw(slots, 0), bh(slots, 0);
     std::vector<char> bvalid(slots, 0);
     std::vector<std::int64_t> slot_frame(slots, -1);
+    const double cos_max_tilt = std::cos(o.max_trunk_tilt_deg * 3.14159265358979323846 / 180);
+    std::int64_t flipped = 0;
     for (std::size_t i = a; i <= b; ++i) {
       const std::int64_t k = std::clamp<std::int64_t>(std::llround((F[i].time_s - t0) * track.fps), 0, slots - 1);
       // BlazePose world (camera axes) → motion frame, then → HumanML3D-22.
@@ -246,6 +248,14 @@ LiftResult lift_landmarks(const LandmarkTrack& track, const LiftOptions& o) {
       }
       skeleton::apply_joint_map(jm, wm.data(), cs.data(), 1, pos.data() + k * 66, conf.data() + k * 22,
                                 skeleton::ConfidenceRule::Weighted);
+      {
+        const float* p = pos.data() + k * 66;
+        const Eigen::Vector3d trunk(p[3 * 12] - p[0], p[3 * 12 + 1] - p[1], p[3 * 12 + 2] - p[2]);
+        if (trunk.norm() > 1e-6 && trunk.y() / trunk.norm() < cos_max_tilt) {
+          ++flipped;
+          continue;  // upside down: missing (step 2b)
+        }
+      }
       present[k] = 1;
       slot_frame[k] = F[i].frame_index;
       if (cues_possible && F[i].has_image) {
@@ -272,6 +282,10 @@ LiftResult lift_landmarks(const LandmarkTrack& track, const LiftOptions& o) {
           bvalid[k] = 1;
         }
       }
+    }
+    if (2 * flipped > static_cast<std::int64_t>(b - a + 1)) {
+      res.dropped.emplace_back(t0, F[b].time_s);
+      continue;
     }
     // Bridging, per joint: missing = absent frame or confidence < min_confidence.
     for (int j = 0; j < 22; ++j) {
@@ -361,6 +375,7 @@ LiftResult lift_landmarks(const LandmarkTrack& track, const LiftOptions& o) {
     LiftedSegment seg;
     seg.start_time_s = t0;
     seg.first_source = static_cast<std::int64_t>(a);
+    seg.flipped_frames = flipped;
     seg.last_source = static_cast<std::int64_t>(b);
     seg.bridged.assign(T, 0);
     seg.motion.frame_confidence.assign(T, 0.0f);

@@ -23,6 +23,11 @@
 //      axis of upright-looking frames; none either → a level camera (up = −y). The chosen method
 //      is reported. The rotation to the motion frame keeps the camera's image x as nearly as
 //      possible (no yaw is invented).
+//   2b. Upside-down frames: BlazePose sometimes returns a body flipped head over heels (small
+//      people seen from above, two people crossing). A frame whose pelvis → neck axis is more
+//      than max_trunk_tilt_deg (120°) from up — the neck below the pelvis, which even a fall
+//      onto the back does not give (≈ 90°) — is treated as missing; a segment more than half of
+//      whose frames are flipped is dropped (the person is not readable).
 //   3. Gaps: a frame is missing when the time stamp jumps by more than 1.5 frame periods; a joint
 //      is missing where its confidence is below min_confidence. Missing stretches up to
 //      max_gap_s are bridged per joint by confidence-weighted linear interpolation between the
@@ -74,6 +79,7 @@ struct LiftOptions {
   double smooth_sigma_s = 0.04;    // 0 = no smoothing
   double min_segment_s = 0.5;      // shorter segments are dropped (reported in `dropped`)
   bool fix_bone_lengths = true;
+  double max_trunk_tilt_deg = 120; // frames tilted further are upside-down detections (step 2b)
 };
 
 struct CameraUp {
@@ -90,6 +96,7 @@ struct LiftedSegment {
   trajectory::RootRelativeMotion motion;  // humanml3d22, 20 fps, root-relative, Y up
   std::vector<std::uint8_t> bridged;      // per output frame: 1 when it lies in a bridged gap
   std::vector<std::int64_t> bridged_source_frames;  // source frame indices that were filled in
+  std::int64_t flipped_frames = 0;        // source frames dropped as upside-down (step 2b)
   double start_time_s = 0;                // time of output frame 0 (track time base)
   std::int64_t first_source = 0, last_source = 0;  // positions in LandmarkTrack::frames
   trajectory::ImageCues cues;             // per output frame (empty frames when no image data)

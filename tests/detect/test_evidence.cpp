@@ -152,6 +152,25 @@ TEST(KinematicEvidence, StaggeringNeedsMovement) {
   EXPECT_NE(k.finding.find("standing still"), std::string::npos) << k.finding;
 }
 
+TEST(KinematicEvidence, StaggeringNeedsTheFeetInView) {
+  // A generated stagger shows its signature; the same motion with the feet unseen (confidence
+  // 0.1, as for legs below the frame's edge) has no gait to judge.
+  for (int i = 0; i < 4; ++i) {
+    Motion m = clip_of(ActionId::Staggering, i).joints;
+    const std::int64_t T = m.frames();
+    if (!MotionEvidence(m).check("staggering", 0, T).supported) continue;  // the rare weak stagger
+    m.confidence.assign(T * 22, 1.0f);
+    EXPECT_TRUE(MotionEvidence(m).check("staggering", 0, T).supported);
+    for (std::int64_t t = 0; t < T; ++t)
+      for (int j : {7, 8, 10, 11}) m.confidence[t * 22 + j] = 0.1f;
+    const auto k = MotionEvidence(m).check("staggering", 0, T);
+    EXPECT_FALSE(k.supported);
+    EXPECT_NE(k.finding.find("feet"), std::string::npos) << k.finding;
+    return;
+  }
+  FAIL() << "no generated stagger showed its signature";
+}
+
 TEST(KinematicEvidence, NormalClassesAreNotChecked) {
   const MotionEvidence ev(standing(40));
   const auto k = ev.check("walk", 0, 40);

@@ -223,6 +223,32 @@ TEST(LiftLandmarks, BridgesShortGapsAndReportsThem) {
   }
 }
 
+TEST(LiftLandmarks, UpsideDownFramesAreBridgedAndAFlippedTrackIsDropped) {
+  auto track = make_track(30, 3.0, camera(0.2, 0));
+  // Frames 30..37: the body flipped head over heels (world landmarks are hip-centred, so
+  // negating y turns it upside down), as BlazePose returns for some small people from above.
+  auto flip = [](pl::LandmarkFrame& f) {
+    for (int j = 0; j < 33; ++j) f.world[3 * j + 1] = -f.world[3 * j + 1];
+  };
+  for (int i = 30; i < 38; ++i) flip(track.frames[i]);
+  const pl::LiftResult r = pl::lift_landmarks(track);
+  ASSERT_EQ(r.segments.size(), 1u);
+  const auto& seg = r.segments[0];
+  EXPECT_EQ(seg.flipped_frames, 8);
+  EXPECT_EQ(seg.bridged_source_frames.size(), 8u);
+  for (std::int64_t t = 0; t < seg.motion.motion.frames(); ++t) {
+    const double s = t / 20.0;
+    // Bridged like a gap: the lifted body stays upright and close to the truth.
+    EXPECT_LT(max_error(seg.motion.motion, t, s), 0.06) << t;
+  }
+  // A track flipped in most frames is not readable: dropped, not lifted upside down.
+  auto upside_down = make_track(30, 3.0, camera(0.2, 0));
+  for (auto& f : upside_down.frames) flip(f);
+  const pl::LiftResult d = pl::lift_landmarks(upside_down);
+  EXPECT_TRUE(d.segments.empty());
+  EXPECT_EQ(d.dropped.size(), 1u);
+}
+
 TEST(LiftLandmarks, LongGapsSplitTheTrack) {
   auto track = make_track(30, 4.0, camera(0.2, 0));
   track.frames.erase(track.frames.begin() + 40, track.frames.begin() + 70);  // 1 s missing

@@ -26,7 +26,11 @@ constexpr double kBriefHold_s = 0.5, kHeldHold_s = 1.5;
 constexpr double kBendDeg = 25;
 constexpr double kDownPelvis = 0.35, kDownTiltDeg = 55, kDownTiltPelvis = 0.55;
 constexpr double kUprightPelvis = 0.65, kUprightTiltDeg = 35, kFallLookback_s = 3.0;
-constexpr double kMovingSpeed = 0.15, kSwayDeg = 2.5, kTrend_s = 1.0, kFeetSeen = 0.5;
+constexpr double kMovingSpeed = 0.15, kSwayDeg = 2.5, kTrend_s = 1.0;
+// A joint counts as seen at lifted confidence ≥ 0.5 (BlazePose visibility, halved for joints
+// the tracker inferred, 0.3 or less for bridged samples: pipeline/lift_landmarks.hpp).
+constexpr double kSeen = 0.5;
+constexpr int kTrunk[] = {kPelvis, kLHip, kRHip, kSpine1, kSpine3, kNeck, kLShoulder, kRShoulder};
 
 using V3 = Eigen::Vector3d;
 
@@ -87,6 +91,7 @@ MotionEvidence::MotionEvidence(const Motion& m) {
   for (auto* v : {&hand_head_side_, &hand_neck_side_, &hand_chest_side_, &hand_back_side_}) v->resize(T);
   arms_up_.resize(T);
   feet_seen_.assign(T, 1);
+  trunk_seen_.assign(T, 1);
   const bool has_confidence = static_cast<std::int64_t>(m.confidence.size()) == T * 22;
   const V3 up(0, 1, 0);
   for (std::int64_t t = 0; t < T; ++t) {
@@ -98,10 +103,14 @@ MotionEvidence::MotionEvidence(const Motion& m) {
     const V3 lateral = fwd.cross(up);
     const V3 wrist[2] = {at(m, t, kLWrist), at(m, t, kRWrist)};
     const V3 head = at(m, t, kHead), neck = at(m, t, kNeck), spine3 = at(m, t, kSpine3), spine1 = at(m, t, kSpine1);
+    // A wrist the lifting only guessed (hidden behind the body, out of frame) is nowhere.
+    const bool wrist_seen[2] = {!has_confidence || m.confidence[t * 22 + kLWrist] >= kSeen,
+                                !has_confidence || m.confidence[t * 22 + kRWrist] >= kSeen};
     auto nearest = [&](auto dist, double& d, int& side) {
       d = std::numeric_limits<double>::infinity();
       side = 0;
       for (int s = 0; s < 2; ++s) {
+        if (!wrist_seen[s]) continue;
         const double x = dist(wrist[s]);
         if (x < d) d = x, side = s;
       }
@@ -115,8 +124,8 @@ MotionEvidence::MotionEvidence(const Motion& m) {
           return rel.dot(fwd) < -kBehind ? rel.norm() : std::numeric_limits<double>::infinity();
         },
         hand_back_[t], hand_back_side_[t]);
-    const bool overhead = wrist[0].y() > head.y() && wrist[1].y() > head.y();
-    const bool spread = std::abs((wrist[0] - spine3).dot(lateral)) >= kArmsOut &&
+    const bool overhead = wrist_seen[0] && wrist_seen[1] && wrist[0].y() > head.y() && wrist[1].y() > head.y();
+    const bool spread = wrist_seen[0] && wrist_seen[1] && std::abs((wrist[0] - spine3).dot(lateral)) >= kArmsOut &&
                         std::abs((wrist[1] - spine3).dot(lateral)) >= kArmsOut;
     arms_up_[t] = overhead || spread;
     const V3 pelvis = at(m, t, kPelvis);
@@ -131,7 +140,10 @@ MotionEvidence::MotionEvidence(const Motion& m) {
     if (has_confidence) {
       double c = 0;
       for (int j : {kLAnkle, kRAnkle, kLFoot, kRFoot}) c += m.confidence[t * 22 + j];
-      feet_seen_[t] = c / 4 >= kFeetSeen;
+      feet_seen_[t] = c / 4 >= kSeen;
+      double k = 0;
+      for (int j : kTrunk) k += m.confidence[t * 22 + j];
+      trunk_seen_[t] = k / std::size(kTrunk) >= kSeen;
     }
     pelvis_x_[t] = pelvis.x();
     pelvis_z_[t] = pelvis.z();
@@ -185,11 +197,14 @@ EvidenceCheck MotionEvidence::check(const std::string& condition, std::int64_t b
                   most, c.supported ? seconds(run / fps_).c_str() : "");
     c.finding = b;
   } else if (condition == "falling_down") {
+    // Only frames whose trunk was seen: a track that slid onto a bush or a post gives a "body"
+    // lying at any angle.
     auto down = [&](std::int64_t t) {
+      if (!trunk_seen_[t]) return false;
       return pelvis_height_[t] < kDownPelvis || (trunk_tilt_deg_[t] > kDownTiltDeg && pelvis_height_[t] < kDownTiltPelvis);
     };
     auto upright = [&](std::int64_t t) {
-      return pelvis_height_[t] > kUprightPelvis && trunk_tilt_deg_[t] < kUprightTiltDeg;
+      return trunk_seen_[t] && pelvis_height_[t] > kUprightPelvis && trunk_tilt_deg_[t] < kUprightTiltDeg;
     };
     c.supported = false;
     const std::int64_t look = hold_frames(kFallLookback_s);

@@ -32,7 +32,10 @@
 //                     (mean ankle/foot confidence ≥ 0.5, when the motion has confidences) in at
 //                     least half the window: legs guessed below the frame's edge are no gait
 // Heights are taken from the pelvis to the feet, so they do not depend on the trajectory
-// model's estimate of the floor.
+// model's estimate of the floor. When the motion carries per-joint confidences (analyze's
+// lifted landmarks do), only what was seen counts: a wrist below confidence 0.5 (hidden behind
+// the body, guessed by the tracker) is near nothing, and a fall's upright and down frames need
+// the trunk seen.
 //
 //   oad2d::detect::MotionEvidence ev(joints);            // HumanML3D-22, 20 fps
 //   auto c = ev.check("back_pain", 40, 120);             // rows [40, 120)
@@ -78,7 +81,7 @@ class MotionEvidence {
   std::vector<double> trunk_forward_deg_, trunk_tilt_deg_, trunk_roll_deg_;
   std::vector<double> pelvis_height_;  // above the lowest foot joint, metres
   std::vector<double> pelvis_x_, pelvis_z_;
-  std::vector<char> feet_seen_;  // all 1 when the motion has no confidences
+  std::vector<char> feet_seen_, trunk_seen_;  // all 1 when the motion has no confidences
 };
 
 // Re-weights class probabilities (parallel to class_names()) by the evidence of each

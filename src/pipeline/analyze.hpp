@@ -75,6 +75,7 @@ struct PersonMotionResult {
   nlohmann::ordered_json json;        // one entry of result["people"]
   ReportPersonMedia media;            // joints + thumbnails for the report
   std::vector<float> root_confidence; // per 20 fps row
+  std::vector<float> joint_confidence;  // per 20 fps row × 22 joints (the lifting's)
   std::vector<float> features;        // (rows, 263) concatenated over segments
   std::vector<std::int32_t> segment_of_row;  // per 20 fps row of media.joints
   std::vector<std::int32_t> tokens, token_window;

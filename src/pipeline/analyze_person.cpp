@@ -412,6 +412,10 @@ PersonMotionResult analyze_person(const PersonBuffer& person, cv::Size image_siz
       out.media.time_s.push_back(seg.start_time_s + t / 20.0);
       out.segment_of_row.push_back(seg_index);
       out.root_confidence.push_back(seg.motion.frame_confidence.empty() ? 1.0f : seg.motion.frame_confidence[t]);
+      for (int j = 0; j < kHmlJoints; ++j)
+        out.joint_confidence.push_back(static_cast<std::int64_t>(global.confidence.size()) == T * kHmlJoints
+                                           ? global.confidence[t * kHmlJoints + j]
+                                           : 1.0f);
     }
     const motion::Features f = motion::compute_features(global);
     out.features.insert(out.features.end(), f.data.begin(), f.data.end());
@@ -561,6 +565,9 @@ void write_person_motion(const std::string& path, const PersonMotionResult& p) {
   m.emplace_back("joints", Array::from<float>({T, kHmlJoints, 3}, p.media.joints));
   m.emplace_back("root", Array::from<float>({T, 3}, root));
   m.emplace_back("confidence", Array::from<float>({T}, p.root_confidence));
+  std::vector<float> jc = p.joint_confidence;
+  jc.resize(T * kHmlJoints, 1.0f);
+  m.emplace_back("joint_confidence", Array::from<float>({T, kHmlJoints}, jc));
   m.emplace_back("segment", Array::from<std::int32_t>({T}, p.segment_of_row));
   m.emplace_back("features", Array::from<float>({rows, motion::kFeatureDim}, p.features));
   m.emplace_back("tokens", Array::from<std::int32_t>({static_cast<std::int64_t>(p.tokens.size())}, p.tokens));

@@ -112,6 +112,13 @@ TEST(KinematicEvidence, HandAtTheFaceMustBeHeldLongEnough) {
   EXPECT_TRUE(MotionEvidence(longer).check("headache", 0, 80).supported);
   // Outside the rows asked about, it does not count.
   EXPECT_FALSE(MotionEvidence(held).check("sneeze_cough", 45, 80).supported);
+  // A wrist the lifting only guessed (confidence below 0.5: hidden behind the body) is nowhere.
+  Motion guessed = held;
+  guessed.confidence.assign(80 * 22, 1.0f);
+  for (std::int64_t t = 0; t < 80; ++t) guessed.confidence[t * 22 + 21] = 0.2f;
+  EXPECT_FALSE(MotionEvidence(guessed).check("sneeze_cough", 0, 80).supported);
+  for (std::int64_t t = 0; t < 80; ++t) guessed.confidence[t * 22 + 21] = 0.9f;
+  EXPECT_TRUE(MotionEvidence(guessed).check("sneeze_cough", 0, 80).supported);
 }
 
 // Lowers the whole body by `drop` metres (pelvis and trunk) and lays the trunk flat along +z.
@@ -144,6 +151,10 @@ TEST(KinematicEvidence, AFallIsUprightThenDownWithinSeconds) {
   for (std::int64_t t = 0; t < 80; ++t) lie_down(lying, t);
   EXPECT_FALSE(MotionEvidence(lying).check("falling_down", 0, 80).supported);
   EXPECT_FALSE(MotionEvidence(standing(80)).check("falling_down", 0, 80).supported);
+  // A fall needs the trunk seen: the same drop on a track whose trunk is guessed is no fall.
+  Motion unseen = fall;
+  unseen.confidence.assign(unseen.frames() * 22, 0.2f);
+  EXPECT_FALSE(MotionEvidence(unseen).check("falling_down", 20, 100).supported);
 }
 
 TEST(KinematicEvidence, StaggeringNeedsMovement) {

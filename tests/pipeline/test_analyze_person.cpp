@@ -156,6 +156,14 @@ TEST(AnalyzePerson, MotionFileHoldsJointsFeaturesAndTokens) {
   EXPECT_NEAR(time.to_vector<double>()[0], 1.0, 0.06);
   EXPECT_EQ(features.dim(1), 263);
   EXPECT_GT(npz::get(m, "tokens", "motion_0.npz").dim(0), 0);
+  const Array& jc = npz::get(m, "joint_confidence", "motion_0.npz");
+  ASSERT_EQ(jc.ndim(), 2);
+  EXPECT_EQ(jc.dim(0), joints.dim(0));
+  EXPECT_EQ(jc.dim(1), 22);
+  for (float c : jc.to_vector<float>()) {
+    EXPECT_GE(c, 0.0f);
+    EXPECT_LE(c, 1.0f);
+  }
 }
 
 }  // namespace

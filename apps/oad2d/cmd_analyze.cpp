@@ -75,7 +75,7 @@ void add_analyze(CLI::App& app) {
   cmd->add_option("--model", a->model, "Landmark model: lite, full or heavy")->capture_default_str();
   cmd->add_option("--flow", a->flow, "Optical flow: dis, dis-ultrafast, dis-fast, dis-medium, farneback, tvl1 or none")
       ->capture_default_str();
-  cmd->add_option("--proposals", a->proposals, "Motion proposals for small people: auto (frames ≥ 640 px), on, off")
+  cmd->add_option("--proposals", a->proposals, "Motion proposals for small people: auto (frames > 720 px), on, off")
       ->capture_default_str();
   cmd->add_option("--backend", a->backend, "Who judges the descriptions: text (embedded), visual (embedded) or llm")
       ->capture_default_str();

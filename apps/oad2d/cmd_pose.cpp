@@ -76,7 +76,7 @@ void add_pose(CLI::App& app) {
                   "Optical flow: dis, dis-ultrafast, dis-fast, dis-medium, farneback, tvl1 or none")
       ->capture_default_str();
   cmd->add_option("--proposals", a->proposals,
-                  "Motion proposals for small people: auto (frames ≥ 640 px), on, off")
+                  "Motion proposals for small people: auto (frames > 720 px), on, off")
       ->capture_default_str();
   cmd->add_option("--max-frames", a->max_frames, "Stop after N frames (-1: all)")->capture_default_str();
   cmd->add_option("--stride", a->stride, "Keep every k-th frame")->capture_default_str();

@@ -19,7 +19,10 @@ double since(Clock::time_point t0) {
 bool want_proposals(ProposalMode m, cv::Size size) {
   if (m == ProposalMode::On) return true;
   if (m == ProposalMode::Off) return false;
-  return std::max(size.width, size.height) >= 640;
+  // Larger than 720 px: surveillance views (vtest.avi is 768×576) where people are small. At
+  // 640×480 proposals changed no verdict on the seven UP-Fall clips and cost 1.6–2.4× the time
+  // (docs/analyze.md, "Speed and memory").
+  return std::max(size.width, size.height) > 720;
 }
 
 std::string frame_label(const Frame& f) { return "frame " + std::to_string(f.index); }

@@ -42,7 +42,7 @@ struct PoseVideoOptions {
   bool flow_enabled = true;
   FlowParams flow;
   PoseTrackerOptions tracker;
-  // Auto: proposals on when the frame's longer side is ≥ 640 px (surveillance-sized views,
+  // Auto: proposals on when the frame's longer side is > 720 px (surveillance-sized views,
   // where people are small); On/Off force it.
   ProposalMode proposals = ProposalMode::Auto;
   VideoReaderOptions reader;

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "detector_flags.hpp"
 #include "oad2d/core/atomic_file.hpp"
 #include "oad2d/detect/evaluate.hpp"
 
@@ -54,25 +55,7 @@ void add(CLI::App& app) {
   cmd->add_option("--markdown", o->markdown, "Markdown output");
   cmd->add_option("--seed", t.seed, "Seed of the hybrid subsample")->capture_default_str();
   cmd->add_option("--max-clips", t.max_clips, "At most N clips (0 = all)")->capture_default_str();
-  cmd->add_option("--window", d.window_s, "Window length, seconds")->capture_default_str();
-  cmd->add_option("--stride", d.stride_s, "Window step, seconds")->capture_default_str();
-  cmd->add_option("--min-window", d.min_window_s, "Shortest motion judged, seconds")->capture_default_str();
-  cmd->add_flag("--no-kinematic-check", [&d](std::int64_t n) { d.kinematic_check = n == 0; },
-                "Judge by the words / features alone (no check of each condition's physical signature)");
-  cmd->add_option("--threshold", d.threshold, "Decision threshold on p_abnormal (default: the model's)");
-  cmd->add_option("--text-model", d.text_model_dir, "Text classifier folder");
-  cmd->add_option("--visual-model", d.visual_model_dir, "Visual classifier folder");
-  cmd->add_option("--m2t", d.m2t_dir, "M2T model folder");
-  cmd->add_option("--vqvae", d.vqvae_dir, "VQ-VAE model folder");
-  cmd->add_option("--fallback", d.fallback, "LLM fallback: text | visual");
-  cmd->add_option("--llm-url", d.llm.url, "OpenAI-compatible server base URL (or OAD2D_LLM_URL)");
-  cmd->add_option("--llm-model", d.llm.model, "Model name (or OAD2D_LLM_MODEL)");
-  cmd->add_option("--llm-key", d.llm.api_key, "API key (or OAD2D_LLM_API_KEY)");
-  cmd->add_option("--llm-cache", d.llm.cache_dir, "Response cache folder");
-  cmd->add_option("--llm-timeout", d.llm.read_timeout_s, "Read timeout, seconds")->capture_default_str();
-  cmd->add_option("--llm-retries", d.llm.max_retries, "Retries after a failed request")->capture_default_str();
-  cmd->add_option("--llm-concurrency", d.llm.max_concurrency, "Requests in flight")->capture_default_str();
-  cmd->add_option("--few-shot", d.few_shot, "Examples in the LLM prompt")->capture_default_str();
+  oad2d::cli::add_detector_flags(cmd, d);
   cmd->callback([o] { run(*o); });
 }
 

@@ -29,11 +29,7 @@ class DetectCli : public ::testing::Test {
     m2t_ = dir_->file("m2t");
     text_ = dir_->file("det-text");
     visual_ = dir_->file("det-visual");
-    auto r = run_cli({"-q", "synth-motion", "--out", data_, "--clips", "40", "--seed", "4"});
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    r = run_cli({"-q", "train-vqvae", "--data", data_, "--out", vq_, "--preset", "cpu", "--epochs", "1", "--width",
-                 "16", "--code-dim", "16", "--codebook", "32", "--depth", "1", "--batch", "16", "--warmup", "1",
-                 "--gan-start-epoch", "-1", "--threads", "1"});
+    auto r = oad2d::test::make_tiny_corpus_and_vqvae(data_, vq_, 40, 4);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     r = run_cli({"-q", "train-m2t", "--data", data_, "--vqvae", vq_, "--out", m2t_, "--preset", "cpu", "--d-model",
                  "32", "--heads", "2", "--encoder-layers", "1", "--decoder-layers", "1", "--ffn", "64", "--epochs",

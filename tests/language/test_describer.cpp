@@ -55,11 +55,7 @@ class DescriberTest : public ::testing::Test {
     data_ = dir_->file("synth");
     vq_ = dir_->file("vq");
     m2t_ = dir_->file("m2t");
-    auto r = run_cli({"-q", "synth-motion", "--out", data_, "--clips", "6", "--seed", "3"});
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    r = run_cli({"-q", "train-vqvae", "--data", data_, "--out", vq_, "--preset", "cpu", "--epochs", "1", "--width",
-                 "16", "--code-dim", "16", "--codebook", "32", "--depth", "1", "--batch", "16", "--warmup", "1",
-                 "--gan-start-epoch", "-1", "--threads", "1"});
+    auto r = oad2d::test::make_tiny_corpus_and_vqvae(data_, vq_, 6, 3);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     save_fresh_m2t(m2t_, 32, 11);
     ok_ = true;

@@ -36,11 +36,7 @@ class M2TCli : public ::testing::Test {
     data_ = dir_->file("synth");
     vq_ = dir_->file("vq");
     model_ = dir_->file("m2t");
-    auto r = run_cli({"-q", "synth-motion", "--out", data_, "--clips", "16", "--seed", "4"});
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    r = run_cli({"-q", "train-vqvae", "--data", data_, "--out", vq_, "--preset", "cpu", "--epochs", "1", "--width",
-                 "16", "--code-dim", "16", "--codebook", "32", "--depth", "1", "--batch", "16", "--warmup", "1",
-                 "--gan-start-epoch", "-1", "--threads", "1"});
+    auto r = oad2d::test::make_tiny_corpus_and_vqvae(data_, vq_, 16, 4);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     r = run_cli(tiny_train_args(data_, vq_, model_));
     ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -123,6 +123,15 @@ CommandResult run_cli(const std::vector<std::string>& args) {
   return run_command(argv);
 }
 
+CommandResult make_tiny_corpus_and_vqvae(const std::string& data, const std::string& vqvae, int clips, int seed) {
+  CommandResult r = run_cli({"-q", "synth-motion", "--out", data, "--clips", std::to_string(clips), "--seed",
+                             std::to_string(seed)});
+  if (r.exit_code != 0) return r;
+  return run_cli({"-q", "train-vqvae", "--data", data, "--out", vqvae, "--preset", "cpu", "--epochs", "1", "--width",
+                  "16", "--code-dim", "16", "--codebook", "32", "--depth", "1", "--batch", "16", "--warmup", "1",
+                  "--gan-start-epoch", "-1", "--threads", "1"});
+}
+
 std::string python_path() { return env_or("OAD2D_PYTHON", OAD2D_TEST_PYTHON); }
 
 bool python_has_module(const std::string& module) {

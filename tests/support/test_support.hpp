@@ -42,6 +42,12 @@ CommandResult run_command(const std::vector<std::string>& argv, const std::strin
 std::string cli_path();
 CommandResult run_cli(const std::vector<std::string>& args);
 
+// A tiny synthetic corpus (`synth-motion --clips N --seed S` into `data`) and a tiny VQ-VAE
+// trained on it for one epoch into `vqvae` (codebook 32): the fixture of the describer,
+// M2T and detector CLI tests. Returns the first failing command's result (exit_code ≠ 0), or
+// the VQ-VAE run's.
+CommandResult make_tiny_corpus_and_vqvae(const std::string& data, const std::string& vqvae, int clips, int seed);
+
 // Python with numpy (OAD2D_PYTHON from CMake), or "" → tests skip via OAD2D_REQUIRE_PYTHON.
 std::string python_path();
 bool python_has_module(const std::string& module);

@@ -100,11 +100,7 @@ void add_analyze(CLI::App& app) {
   cmd->add_flag("--no-occlusion", a->no_occlusion, "No optical-flow completion of occluded joints");
   cmd->add_flag("--no-report", a->no_report, "Do not write report.html");
   cmd->add_option("--threads", a->threads, "Threads for the networks (0: all cores)");
-  cmd->callback([a, &app] {
-    std::string line = "oad2d analyze " + a->input + " --out " + a->out;
-    (void)app;
-    run_analyze_command(*a, line);
-  });
+  cmd->callback([a] { run_analyze_command(*a, oad2d::cli::typed_command_line()); });
 }
 
 }  // namespace

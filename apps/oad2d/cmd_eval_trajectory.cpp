@@ -24,19 +24,6 @@ namespace {
 
 namespace tr = oad2d::trajectory;
 
-std::string command_line() {
-  std::ifstream f("/proc/self/cmdline", std::ios::binary);
-  std::string all((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  std::stringstream ss(all);
-  std::string out = "oad2d", a;
-  bool first = true;
-  while (std::getline(ss, a, '\0')) {
-    if (!first) out += " " + a;
-    first = false;
-  }
-  return out;
-}
-
 struct Opts {
   std::string data, model = "models/trajectory", out, update_meta;
   tr::TrajectoryEvalOptions eval;
@@ -73,7 +60,7 @@ void add_eval_trajectory(CLI::App& app) {
     if (!o->update_meta.empty()) {
       nlohmann::json meta = model.meta();
       j.erase("model");
-      j["command_line"] = command_line();
+      j["command_line"] = oad2d::cli::typed_command_line();
       meta["metrics"][o->update_meta] = j;
       oad2d::write_file_atomic(o->model + "/meta.json", meta.dump(2) + "\n");
     }

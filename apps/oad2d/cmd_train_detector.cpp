@@ -26,16 +26,6 @@ struct TrainDetectorOptions {
   int threads = 0;
 };
 
-std::string command_line() {
-  std::ifstream f("/proc/self/cmdline", std::ios::binary);
-  std::string all((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  std::stringstream ss(all);
-  std::string out = "oad2d", a;
-  for (bool first = true; std::getline(ss, a, '\0'); first = false)
-    if (!first) out += " " + a;
-  return out;
-}
-
 void run(TrainDetectorOptions& o) {
   auto& t = o.task;
   if (t.text_out.empty() && t.visual_out.empty()) {
@@ -43,7 +33,7 @@ void run(TrainDetectorOptions& o) {
     t.visual_out = "models/detector-visual";
   }
   if (o.threads > 0) oad2d::nn::configure_torch_threads(o.threads);
-  t.command_line = command_line();
+  t.command_line = oad2d::cli::typed_command_line();
   t.progress = true;  // drawn only on a TTY or with --progress
   const auto r = oad2d::detect::train_detector(t);
   nlohmann::json out = nlohmann::json::object();

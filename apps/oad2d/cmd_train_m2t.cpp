@@ -56,22 +56,11 @@ void add_override(CLI::App* cmd, TrainM2TOptions& o, const std::string& name, co
 #define OAD2D_TRAIN_FLAG(T, flag, field, help) \
   add_override<T>(cmd, *o, flag, help, [](lang::M2TConfig&, lang::M2TTrainConfig& t, const T& v) { t.field = v; })
 
-// The command line as typed (/proc/self/cmdline), for meta.json.
-std::string command_line() {
-  std::ifstream f("/proc/self/cmdline", std::ios::binary);
-  std::string all((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  std::stringstream ss(all);
-  std::string out = "oad2d", a;
-  for (bool first = true; std::getline(ss, a, '\0'); first = false)
-    if (!first) out += " " + a;
-  return out;
-}
-
 void run_train_m2t(TrainM2TOptions& o) {
   lang::apply_m2t_preset(o.preset, o.task.model, o.task.train);
   for (const auto& apply : o.overrides) apply(o.task.model, o.task.train);
   if (o.threads > 0) oad2d::nn::configure_torch_threads(o.threads);
-  o.task.command_line = command_line();
+  o.task.command_line = oad2d::cli::typed_command_line();
   const auto r = lang::train_m2t(o.task);
   const nlohmann::json out = {{"out", o.task.out_dir},
                               {"resumed", r.resumed},

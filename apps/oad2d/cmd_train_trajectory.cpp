@@ -27,17 +27,6 @@ namespace {
 
 namespace tr = oad2d::trajectory;
 
-std::string command_line() {
-  std::ifstream f("/proc/self/cmdline", std::ios::binary);
-  std::string all((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  std::stringstream ss(all);
-  std::vector<std::string> args;
-  for (std::string a; std::getline(ss, a, '\0');) args.push_back(a);
-  std::string out = "oad2d";
-  for (std::size_t i = 1; i < args.size(); ++i) out += " " + args[i];
-  return out;
-}
-
 struct Opts {
   tr::TrajectoryTrainOptions run;
   int threads = 0;
@@ -71,7 +60,7 @@ void add_train_trajectory(CLI::App& app) {
       ->capture_default_str();
   cmd->callback([o] {
     if (o->threads > 0) oad2d::nn::configure_torch_threads(o->threads);
-    o->run.command_line = command_line();
+    o->run.command_line = oad2d::cli::typed_command_line();
     const tr::TrajectoryTrainResult res = tr::train_trajectory(o->run);
     const nlohmann::json out = {{"out", o->run.out_dir},
                                 {"resumed", res.resumed},

@@ -55,23 +55,11 @@ void add_override(CLI::App* cmd, TrainVqOptions& o, const std::string& name, con
 #define OAD2D_TRAIN_FLAG(T, flag, field, help) \
   add_override<T>(cmd, *o, flag, help, [](tk::VqVaeConfig&, tk::VqTrainConfig& t, const T& v) { t.field = v; })
 
-// The command line as typed (/proc/self/cmdline), for meta.json.
-std::string command_line() {
-  std::ifstream f("/proc/self/cmdline", std::ios::binary);
-  std::string all((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  std::vector<std::string> args;
-  std::stringstream ss(all);
-  for (std::string a; std::getline(ss, a, '\0');) args.push_back(a);
-  std::string out = "oad2d";
-  for (std::size_t i = 1; i < args.size(); ++i) out += " " + args[i];
-  return out;
-}
-
 void run_train_vqvae(TrainVqOptions& o) {
   tk::apply_preset(o.preset, o.run.model, o.run.train);
   for (const auto& apply : o.overrides) apply(o.run.model, o.run.train);
   if (o.threads > 0) oad2d::nn::configure_torch_threads(o.threads);
-  o.run.command_line = command_line();
+  o.run.command_line = oad2d::cli::typed_command_line();
   o.run.progress = true;
   const tk::VqTrainResult r = tk::train_vqvae(o.run);
   const nlohmann::json out = {{"out", o.run.out_dir},

@@ -37,6 +37,10 @@ struct CommandRegistrar {
 // Adds every registered command, in key order (the order `oad2d --help` lists them).
 void add_all_commands(CLI::App& app);
 
+// The command line as typed ("oad2d train-m2t --data ..."), from /proc/self/cmdline: what
+// meta.json and result.json record so that a run can be repeated.
+std::string typed_command_line();
+
 }  // namespace oad2d::cli
 
 #define OAD2D_REGISTER_COMMAND(key, fn) \

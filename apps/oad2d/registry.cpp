@@ -1,4 +1,7 @@
 #include <algorithm>
+#include <fstream>
+#include <iterator>
+#include <sstream>
 
 #include "commands.hpp"
 
@@ -14,6 +17,16 @@ void add_all_commands(CLI::App& app) {
   std::sort(entries.begin(), entries.end(),
             [](const CommandEntry& a, const CommandEntry& b) { return a.key < b.key; });
   for (const auto& e : entries) e.add(app);
+}
+
+std::string typed_command_line() {
+  std::ifstream f("/proc/self/cmdline", std::ios::binary);
+  const std::string all((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  std::stringstream ss(all);
+  std::string out = "oad2d", a;
+  for (bool first = true; std::getline(ss, a, '\0'); first = false)
+    if (!first) out += " " + a;
+  return out;
 }
 
 }  // namespace oad2d::cli

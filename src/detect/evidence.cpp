@@ -286,8 +286,13 @@ std::vector<double> weigh_by_evidence(const std::vector<double>& p, const Motion
     }
     sum += out[i];
   }
-  if (sum > 0)
+  if (sum > 0) {
     for (double& x : out) x /= sum;
+    return out;
+  }
+  std::size_t normal = 0;
+  for (const auto& c : cls) normal += c.abnormal ? 0 : 1;
+  for (std::size_t i = 0; i < cls.size(); ++i) out[i] = cls[i].abnormal ? 0.0 : 1.0 / normal;
   return out;
 }
 

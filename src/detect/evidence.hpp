@@ -8,9 +8,8 @@
 // head for a cough, behind the lower back for back pain; a fall is an upright body that ends
 // low within seconds — so a condition whose signature is absent from a window is very
 // unlikely whatever the words say. The detector multiplies such a condition's probability by
-// kMissingEvidenceLikelihood and renormalises (a likelihood ratio, not a hard rule: a
-// condition with overwhelming text support and no evidence can still lose to "normal" only
-// by as much as the evidence says).
+// kMissingEvidenceLikelihood (0: the naive-Bayes update with P(no signature | condition) = 0)
+// and renormalises — no condition is reported without its signature, whichever backend judged.
 //
 // Signatures and thresholds (measured on the synthetic corpus's true-class clips and on real
 // video in docs/detection.md, "Kinematic evidence"):
@@ -48,11 +47,12 @@
 
 namespace oad2d::detect {
 
-// Likelihood of a condition's motion lacking its signature, relative to having it.
-// 0.005: on the synthetic corpus every signature is present in ≥ 98 % of its condition's clips
-// whose generator always draws it (docs/detection.md); the text classifier's probabilities on
-// real-video descriptions reach 0.98–0.99 for wrong conditions, which 0.02 did not outweigh.
-constexpr double kMissingEvidenceLikelihood = 0.005;
+// Likelihood of a condition's motion lacking its signature, relative to having it. On the
+// synthetic corpus every signature is present in ≥ 99 % of its condition's clips whose generator
+// always draws it (docs/detection.md). A soft ratio (0.02, then 0.005) was tried first: the
+// calibrated text classifier's wrong conditions on real video (p 0.98–0.99) needed 0.005, and
+// the visual baseline's (p ≥ 0.9999, uncalibrated) outweighed any ratio — so none.
+constexpr double kMissingEvidenceLikelihood = 0.0;
 
 struct EvidenceCheck {
   bool checked = false;    // the condition has a signature (false: "supported" says nothing)
@@ -86,7 +86,8 @@ class MotionEvidence {
 
 // Re-weights class probabilities (parallel to class_names()) by the evidence of each
 // condition over rows [begin, end): a condition without its signature is multiplied by
-// kMissingEvidenceLikelihood, then all are renormalised.
+// kMissingEvidenceLikelihood, then all are renormalised. When nothing is left (all the mass was
+// on unsupported conditions), the normal classes share it equally: normal by elimination.
 std::vector<double> weigh_by_evidence(const std::vector<double>& probabilities, const MotionEvidence& evidence,
                                       std::int64_t begin, std::int64_t end);
 

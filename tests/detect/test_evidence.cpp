@@ -207,7 +207,7 @@ TEST(KinematicEvidence, WeighingMovesProbabilityOffUnsupportedConditions) {
   const auto w = oad2d::detect::weigh_by_evidence(p, ev, 0, 80);
   ASSERT_EQ(w.size(), p.size());
   EXPECT_NEAR(std::accumulate(w.begin(), w.end(), 0.0), 1.0, 1e-9);
-  EXPECT_LT(w[cough], 0.1);  // 0.9 × 0.005, against the normal classes' 0.06
+  EXPECT_LT(w[cough], 0.1);
   double p_abnormal = 0;
   for (std::size_t i = 0; i < names.size(); ++i)
     if (oad2d::detect::is_condition(names[i])) p_abnormal += w[i];
@@ -221,6 +221,12 @@ TEST(KinematicEvidence, WeighingMovesProbabilityOffUnsupportedConditions) {
   }
   const auto kept = oad2d::detect::weigh_by_evidence(p, MotionEvidence(m), 0, 80);
   EXPECT_GT(kept[cough], 0.8);
+  // All the mass on an unsupported condition: normal by elimination.
+  std::vector<double> only(names.size(), 0.0);
+  only[cough] = 1.0;
+  const auto elim = oad2d::detect::weigh_by_evidence(only, ev, 0, 80);
+  EXPECT_EQ(elim[cough], 0.0);
+  EXPECT_NEAR(std::accumulate(elim.begin(), elim.end(), 0.0), 1.0, 1e-9);
   EXPECT_THROW(oad2d::detect::weigh_by_evidence({0.5, 0.5}, ev, 0, 80), oad2d::Error);
 }
 

@@ -16,26 +16,13 @@
 #include "oad2d/vision/optical_flow.hpp"
 #include "oad2d/vision/pose_tracker.hpp"
 #include "oad2d/vision/video_io.hpp"
+#include "pose_models_required.hpp"
 #include "support/test_support.hpp"
 #include "video_test_util.hpp"
 
 namespace ov = oad2d::vision;
 
 namespace {
-
-bool have_models() {
-  try {
-    ov::pose_detector_model_path();
-    ov::pose_landmark_model_path(0);
-    ov::pose_landmark_model_path(1);
-    return true;
-  } catch (const std::exception&) {
-    return false;
-  }
-}
-
-#define REQUIRE_MODELS() \
-  if (!have_models()) GTEST_SKIP() << "MediaPipe pose models not installed (scripts/setup.sh)"
 
 const char* kMessi = "/usr/share/doc/opencv-doc/examples/data/messi5.jpg";
 
@@ -44,7 +31,7 @@ cv::Mat messi() { return std::filesystem::exists(kMessi) ? cv::imread(kMessi) : 
 }  // namespace
 
 TEST(BlazePoseModels, DetectorFindsThePlayer) {
-  REQUIRE_MODELS();
+  OAD2D_REQUIRE_POSE_MODELS(0, 1);
   const cv::Mat img = messi();
   if (img.empty()) GTEST_SKIP() << "messi5.jpg (opencv-doc) not installed";
   ov::PoseDetector det;
@@ -62,7 +49,7 @@ TEST(BlazePoseModels, DetectorFindsThePlayer) {
 }
 
 TEST(BlazePoseModels, LandmarksOnTheDetectedRoi) {
-  REQUIRE_MODELS();
+  OAD2D_REQUIRE_POSE_MODELS(0, 1);
   const cv::Mat img = messi();
   if (img.empty()) GTEST_SKIP() << "messi5.jpg (opencv-doc) not installed";
   ov::PoseDetector det;
@@ -103,7 +90,7 @@ TEST(BlazePoseModels, LandmarksOnTheDetectedRoi) {
 }
 
 TEST(BlazePoseModels, WrongModelKindIsAnInputError) {
-  REQUIRE_MODELS();
+  OAD2D_REQUIRE_POSE_MODELS(0, 1);
   ov::PoseDetectorOptions o;
   o.model_path = ov::pose_landmark_model_path(0);
   try {
@@ -118,7 +105,7 @@ TEST(BlazePoseModels, WrongModelKindIsAnInputError) {
 }
 
 TEST(BlazePoseModels, TrackerFindsSeveralPeopleInVtest) {
-  REQUIRE_MODELS();
+  OAD2D_REQUIRE_POSE_MODELS(0, 1);
   oad2d::test::TempDir tmp;
   OAD2D_REQUIRE_VTEST(path, tmp.path());
   ov::PoseDetector det;

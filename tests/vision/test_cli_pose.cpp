@@ -10,6 +10,7 @@
 #include "oad2d/vision/model_paths.hpp"
 #include "oad2d/vision/pose_output.hpp"
 #include "oad2d/vision/video_io.hpp"
+#include "pose_models_required.hpp"
 #include "support/test_support.hpp"
 #include "video_test_util.hpp"
 
@@ -18,19 +19,6 @@ namespace ov = oad2d::vision;
 namespace fs = std::filesystem;
 
 namespace {
-
-bool have_models() {
-  try {
-    ov::pose_detector_model_path();
-    ov::pose_landmark_model_path(0);
-    return true;
-  } catch (const std::exception&) {
-    return false;
-  }
-}
-
-#define REQUIRE_MODELS() \
-  if (!have_models()) GTEST_SKIP() << "MediaPipe pose models not installed (scripts/setup.sh)"
 
 nlohmann::json read_json(const std::string& path) { return nlohmann::json::parse(ot::read_text(path)); }
 
@@ -81,7 +69,7 @@ TEST(CliPose, UsageErrorsExit2) {
 }
 
 TEST(CliPose, NoPersonGivesValidEmptyOutputs) {
-  REQUIRE_MODELS();
+  OAD2D_REQUIRE_POSE_MODELS(0);
   ot::TempDir tmp;
   const std::string clip = no_person_clip(tmp);
   const std::string out = tmp.file("out");
@@ -101,7 +89,7 @@ TEST(CliPose, NoPersonGivesValidEmptyOutputs) {
 }
 
 TEST(CliPose, ImageFolderInNameOrder) {
-  REQUIRE_MODELS();
+  OAD2D_REQUIRE_POSE_MODELS(0);
   const char* messi = "/usr/share/doc/opencv-doc/examples/data/messi5.jpg";
   if (!fs::exists(messi)) GTEST_SKIP() << "messi5.jpg (opencv-doc) not installed";
   ot::TempDir tmp;
@@ -128,7 +116,7 @@ TEST(CliPose, ImageFolderInNameOrder) {
 }
 
 TEST(CliPose, VtestPeopleFoundAndNumpyReadsTheNpz) {
-  REQUIRE_MODELS();
+  OAD2D_REQUIRE_POSE_MODELS(0);
   ot::TempDir tmp;
   OAD2D_REQUIRE_VTEST(vtest, tmp.path());
   const std::string out = tmp.file("out");

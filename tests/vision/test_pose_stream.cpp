@@ -9,25 +9,13 @@
 #include "oad2d/vision/pose_stream.hpp"
 #include "oad2d/vision/tflite_executor.hpp"
 #include "oad2d/vision/video_io.hpp"
+#include "pose_models_required.hpp"
 #include "support/test_support.hpp"
 #include "video_test_util.hpp"
 
 namespace ov = oad2d::vision;
 
 namespace {
-
-bool have_models() {
-  try {
-    ov::pose_detector_model_path();
-    ov::pose_landmark_model_path(0);
-    return true;
-  } catch (const std::exception&) {
-    return false;
-  }
-}
-
-#define REQUIRE_MODELS() \
-  if (!have_models()) GTEST_SKIP() << "MediaPipe pose models not installed (scripts/setup.sh)"
 
 ov::PoseVideoOptions lite_options(const std::string& input) {
   ov::PoseVideoOptions o;
@@ -59,7 +47,7 @@ cv::Mat gray_frame(cv::Size size, int value) { return cv::Mat(size, CV_8UC3, cv:
 }  // namespace
 
 TEST(PoseStream, GivesWhatRunPoseVideoRecordsFrameByFrame) {
-  REQUIRE_MODELS();
+  OAD2D_REQUIRE_POSE_MODELS(0);
   oad2d::test::TempDir tmp;
   OAD2D_REQUIRE_VTEST(vtest, tmp.path());
   constexpr int kFrames = 12;
@@ -122,7 +110,7 @@ TEST(PoseStream, GivesWhatRunPoseVideoRecordsFrameByFrame) {
 }
 
 TEST(PoseStream, FramesThatBreakTheStreamAreInputErrors) {
-  REQUIRE_MODELS();
+  OAD2D_REQUIRE_POSE_MODELS(0);
   ov::PoseVideoOptions o = lite_options("");
   ov::PoseStream stream(o);
   EXPECT_THROW(stream.push(ov::Frame{}), oad2d::InputError);
@@ -146,7 +134,7 @@ TEST(PoseStream, FramesThatBreakTheStreamAreInputErrors) {
 }
 
 TEST(PoseStream, LoadingAModelKeepsTheCallersThreadCount) {
-  REQUIRE_MODELS();
+  OAD2D_REQUIRE_POSE_MODELS(0);
   oad2d::nn::configure_torch_threads(1);
   const ov::TfliteExecutor exec(ov::load_pose_landmark_model(0));
   EXPECT_EQ(oad2d::nn::torch_threads(), 1);

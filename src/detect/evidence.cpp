@@ -10,6 +10,7 @@
 
 #include "oad2d/core/error.hpp"
 #include "oad2d/detect/classes.hpp"
+#include "oad2d/motion/humanml3d_kinematics.hpp"
 
 namespace oad2d::detect {
 namespace {
@@ -49,21 +50,7 @@ std::string seconds(double s) {
 
 // Zero-phase Gaussian smoothing, renormalised at the ends.
 std::vector<double> smooth(const std::vector<double>& x, double sigma) {
-  if (sigma <= 0 || x.size() < 3) return x;
-  const int r = static_cast<int>(std::ceil(3 * sigma));
-  std::vector<double> out(x.size());
-  for (std::size_t t = 0; t < x.size(); ++t) {
-    double acc = 0, w = 0;
-    for (int k = -r; k <= r; ++k) {
-      const auto u = static_cast<std::int64_t>(t) + k;
-      if (u < 0 || u >= static_cast<std::int64_t>(x.size())) continue;
-      const double kw = std::exp(-0.5 * k * k / (sigma * sigma));
-      acc += kw * x[u];
-      w += kw;
-    }
-    out[t] = acc / w;
-  }
-  return out;
+  return motion::hml3d::gaussian_filter1d_renormalized(x, static_cast<std::int64_t>(x.size()), 1, sigma);
 }
 
 // Longest run of frames in [a, b) where pred holds, and the frame it starts at.

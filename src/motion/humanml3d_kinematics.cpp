@@ -44,6 +44,27 @@ std::vector<double> gaussian_filter1d_nearest(const std::vector<double>& x, std:
   return y;
 }
 
+std::vector<double> gaussian_filter1d_renormalized(const std::vector<double>& x, std::int64_t n,
+                                                   int channels, double sigma) {
+  if (!(sigma > 0) || n < 1) return x;
+  const int radius = static_cast<int>(std::ceil(3 * sigma));
+  std::vector<double> kernel(2 * radius + 1);
+  for (int k = -radius; k <= radius; ++k) kernel[k + radius] = std::exp(-0.5 * k * k / (sigma * sigma));
+  std::vector<double> y(x.size(), 0.0);
+  for (std::int64_t i = 0; i < n; ++i) {
+    double w = 0;
+    for (int k = -radius; k <= radius; ++k) {
+      const std::int64_t src = i + k;
+      if (src < 0 || src >= n) continue;
+      const double wk = kernel[k + radius];
+      for (int c = 0; c < channels; ++c) y[i * channels + c] += wk * x[src * channels + c];
+      w += wk;
+    }
+    for (int c = 0; c < channels; ++c) y[i * channels + c] /= w;
+  }
+  return y;
+}
+
 std::vector<Vec3> forward_directions(const std::vector<Vec3>& positions, std::int64_t frames,
                                      bool smooth) {
   std::vector<double> fwd(static_cast<std::size_t>(frames) * 3);

@@ -33,6 +33,13 @@ namespace oad2d::motion::hml3d {
 std::vector<double> gaussian_filter1d_nearest(const std::vector<double>& x, std::int64_t n,
                                               int channels, double sigma, double truncate = 4.0);
 
+// The same kernel for |k| ≤ ceil(3σ), but with the weights renormalised over the samples inside
+// [0, n) instead of repeating the edge sample: no pull towards the end values (a fall at the end
+// of a clip keeps its depth). σ ≤ 0 returns x unchanged. Used for the analyze root path and the
+// detector's kinematic checks.
+std::vector<double> gaussian_filter1d_renormalized(const std::vector<double>& x, std::int64_t n,
+                                                   int channels, double sigma);
+
 // Unit facing direction of every frame as in inverse_kinematics_np: across =
 // normalise((p[l_hip] − p[r_hip]) + (p[r_sdr] − p[l_sdr])) (the quirk above),
 // forward = Y × across, optionally Gaussian-smoothed (σ = 20 frames), then normalised.

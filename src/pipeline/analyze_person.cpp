@@ -15,6 +15,7 @@
 #include "oad2d/core/npy.hpp"
 #include "oad2d/detect/classes.hpp"
 #include "oad2d/motion/humanml3d_features.hpp"
+#include "oad2d/motion/humanml3d_kinematics.hpp"
 #include "oad2d/pipeline/analyze.hpp"
 #include "oad2d/pipeline/lift_landmarks.hpp"
 
@@ -224,28 +225,14 @@ TrackQuality track_quality(const PersonBuffer& person) {
 void smooth_root(Motion& m, double sigma_s) {
   const std::int64_t T = m.frames();
   if (sigma_s <= 0 || T < 3) return;
-  const double sigma = sigma_s * m.fps;
-  const int radius = static_cast<int>(std::ceil(3 * sigma));
-  std::vector<double> kernel(2 * radius + 1);
-  for (int k = -radius; k <= radius; ++k) kernel[k + radius] = std::exp(-0.5 * k * k / (sigma * sigma));
-  std::vector<std::array<double, 3>> root(T), smoothed(T);
+  std::vector<double> root(T * 3);
   for (std::int64_t t = 0; t < T; ++t)
-    for (int c = 0; c < 3; ++c) root[t][c] = m.joint(t, 0)[c];
-  for (std::int64_t t = 0; t < T; ++t) {
-    double w = 0;
-    std::array<double, 3> acc{0, 0, 0};
-    for (int k = -radius; k <= radius; ++k) {
-      const std::int64_t u = t + k;
-      if (u < 0 || u >= T) continue;  // renormalised at the ends: no pull towards zero
-      const double kw = kernel[k + radius];
-      for (int c = 0; c < 3; ++c) acc[c] += kw * root[u][c];
-      w += kw;
-    }
-    for (int c = 0; c < 3; ++c) smoothed[t][c] = acc[c] / w;
-  }
+    for (int c = 0; c < 3; ++c) root[t * 3 + c] = m.joint(t, 0)[c];
+  // Renormalised at the ends: no pull towards the edge values.
+  const std::vector<double> smoothed = motion::hml3d::gaussian_filter1d_renormalized(root, T, 3, sigma_s * m.fps);
   for (std::int64_t t = 0; t < T; ++t)
     for (int j = 0; j < m.num_joints; ++j)
-      for (int c = 0; c < 3; ++c) m.joint(t, j)[c] += static_cast<float>(smoothed[t][c] - root[t][c]);
+      for (int c = 0; c < 3; ++c) m.joint(t, j)[c] += static_cast<float>(smoothed[t * 3 + c] - root[t * 3 + c]);
 }
 
 struct PelvisDrop {

@@ -370,6 +370,30 @@ TEST(Hml3dKinematics, GaussianFilterKeepsConstantsAndMass) {
   EXPECT_NEAR(y[2 * 25 + 1], 1.0 / (3.0 * std::sqrt(2 * M_PI)), 1e-3);
 }
 
+TEST(Hml3dKinematics, RenormalizedGaussianHasNoPullAtTheEnds) {
+  // A ramp: 'nearest' padding bends its ends towards the edge value; renormalised weights keep a
+  // symmetric window's mean in the interior and stay inside the data at the ends.
+  const std::int64_t n = 20;
+  std::vector<double> ramp(n), impulse(5, 0.0);
+  for (std::int64_t i = 0; i < n; ++i) ramp[i] = static_cast<double>(i);
+  const auto y = hml3d::gaussian_filter1d_renormalized(ramp, n, 1, 1.0);
+  for (std::int64_t i = 3; i < n - 3; ++i) EXPECT_NEAR(y[i], ramp[i], 1e-12) << i;
+  EXPECT_GT(y[0], 0.0);        // only later samples in reach: pulled up, not held at 0
+  EXPECT_LT(y[n - 1], n - 1.0);
+  // The centre of a 5-sample impulse: 1 / (1 + 2 e^-1/2 + 2 e^-2) — only the samples inside.
+  impulse[2] = 1.0;
+  const auto z = hml3d::gaussian_filter1d_renormalized(impulse, 5, 1, 1.0);
+  EXPECT_NEAR(z[2], 1.0 / (1.0 + 2 * std::exp(-0.5) + 2 * std::exp(-2.0)), 1e-12);
+  // Channels are independent; σ ≤ 0 is the identity.
+  std::vector<double> two{1, 5, 1, 5, 1, 5};
+  const auto w = hml3d::gaussian_filter1d_renormalized(two, 3, 2, 2.0);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(w[2 * i], 1.0, 1e-12);
+    EXPECT_NEAR(w[2 * i + 1], 5.0, 1e-12);
+  }
+  EXPECT_EQ(hml3d::gaussian_filter1d_renormalized(ramp, n, 1, 0.0), ramp);
+}
+
 TEST(Hml3dKinematics, GaussianFilterMatchesScipy) {
   OAD2D_REQUIRE_PYTHON("scipy");
   // A clip shorter than the radius (80), so 'nearest' padding dominates, and a longer one.

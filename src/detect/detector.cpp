@@ -514,15 +514,29 @@ ClipVerdict Detector::judge_descriptions(const std::vector<TimedText>& d, const 
   return impl_->run(features, plan, texts, {}, features ? features->frames : plan.back().second);
 }
 
+namespace {
+
+nlohmann::ordered_json str_or_null(const std::string& s) {
+  return s.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(s);
+}
+nlohmann::ordered_json num_or_null(double x) {
+  return std::isnan(x) ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(x);
+}
+
+// The fields a clip's and a window's verdict share, in the order both write them.
+void put_verdict_fields(nlohmann::ordered_json& j, const Verdict& v) {
+  j["label"] = str_or_null(v.label);
+  j["condition"] = str_or_null(v.condition);
+  j["confidence"] = num_or_null(v.confidence);
+  j["p_abnormal"] = num_or_null(v.p_abnormal);
+  j["activity"] = str_or_null(v.activity);
+}
+
+}  // namespace
+
 nlohmann::ordered_json verdict_json(const ClipVerdict& v) {
-  auto num = [](double x) { return std::isnan(x) ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(x); };
-  auto str_or_null = [](const std::string& s) { return s.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(s); };
   nlohmann::ordered_json j;
-  j["label"] = str_or_null(v.verdict.label);
-  j["condition"] = str_or_null(v.verdict.condition);
-  j["confidence"] = num(v.verdict.confidence);
-  j["p_abnormal"] = num(v.verdict.p_abnormal);
-  j["activity"] = str_or_null(v.verdict.activity);
+  put_verdict_fields(j, v.verdict);
   j["explanation"] = v.verdict.explanation;
   j["backend"] = str_or_null(v.backend);
   j["backend_requested"] = v.backend_requested;
@@ -539,11 +553,7 @@ nlohmann::ordered_json verdict_json(const ClipVerdict& v) {
     x["start_s"] = w.start_s;
     x["end_s"] = w.end_s;
     x["description"] = w.description;
-    x["label"] = str_or_null(w.verdict.label);
-    x["condition"] = str_or_null(w.verdict.condition);
-    x["confidence"] = num(w.verdict.confidence);
-    x["p_abnormal"] = num(w.verdict.p_abnormal);
-    x["activity"] = str_or_null(w.verdict.activity);
+    put_verdict_fields(x, w.verdict);
     x["evidence"] = str_or_null(w.verdict.evidence);
     x["overruled_condition"] = str_or_null(w.verdict.overruled_condition);
     x["explanation"] = w.verdict.explanation;

@@ -236,15 +236,21 @@ int free_port() {
   return ntohs(a.sin_port);
 }
 
+// The LLM backend on loopback `port`, the small text model providing its few-shot pool.
+d::DetectorOptions llm_options(const oad2d::test::TempDir& tmp, int port) {
+  auto o = text_options(make_text_model(tmp));
+  o.backend = "llm";
+  o.llm.url = "http://127.0.0.1:" + std::to_string(port);
+  return o;
+}
+
 }  // namespace
 
 TEST(Detector, LlmBackendThroughLoopbackServer) {
   oad2d::test::TempDir tmp;
   Server s;
   s.answer = "```json\n{\"label\": \"abnormal\", \"condition\": \"chest pain\", \"explanation\": \"hands on the chest\"}\n```";
-  auto o = text_options(make_text_model(tmp));
-  o.backend = "llm";
-  o.llm.url = "http://127.0.0.1:" + std::to_string(s.port);
+  auto o = llm_options(tmp, s.port);
   o.llm.cache_dir = tmp.file("cache");
   o.llm.max_concurrency = 1;  // sequential, so the second identical prompt is a cache hit
   const auto det = d::Detector::load(o);
@@ -267,9 +273,7 @@ TEST(Detector, LlmBackendThroughLoopbackServer) {
 
 TEST(Detector, LlmDownIsReportedNotMisjudged) {
   oad2d::test::TempDir tmp;
-  auto o = text_options(make_text_model(tmp));
-  o.backend = "llm";
-  o.llm.url = "http://127.0.0.1:" + std::to_string(free_port());
+  auto o = llm_options(tmp, free_port());
   o.llm.max_retries = 0;
   o.llm.read_timeout_s = 5;
   const auto v = d::Detector::load(o).judge_descriptions({{0, 4, "a person falls down"}});
@@ -292,9 +296,7 @@ TEST(Detector, UnusableLlmAnswerIsAFailure) {
   oad2d::test::TempDir tmp;
   Server s;
   s.answer = "The person seems fine to me.";
-  auto o = text_options(make_text_model(tmp));
-  o.backend = "llm";
-  o.llm.url = "http://127.0.0.1:" + std::to_string(s.port);
+  auto o = llm_options(tmp, s.port);
   const auto v = d::Detector::load(o).judge_descriptions({{0, 4, "a person walks forward"}});
   EXPECT_EQ(v.verdict.label, "");
   EXPECT_NE(v.error.find("unusable LLM answer"), std::string::npos) << v.error;
@@ -312,9 +314,7 @@ TEST(Detector, LlmConditionWithoutItsSignatureIsOverruled) {
   oad2d::test::TempDir tmp;
   Server s;
   s.answer = R"({"label": "abnormal", "condition": "chest_pain", "explanation": "hands on the chest"})";
-  auto o = text_options(make_text_model(tmp));
-  o.backend = "llm";
-  o.llm.url = "http://127.0.0.1:" + std::to_string(s.port);
+  auto o = llm_options(tmp, s.port);
   const auto det = d::Detector::load(o);
   // A person turning on the spot: no hand ever comes to the chest, whatever the model says.
   const auto turn = features_of(oad2d::synth::ActionId::TurnAround, 3);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -27,7 +28,7 @@ constexpr double kBriefHold_s = 0.5, kHeldHold_s = 1.5;
 constexpr double kBendDeg = 25;
 constexpr double kDownPelvis = 0.35, kDownTiltDeg = 55, kDownTiltPelvis = 0.55;
 constexpr double kUprightPelvis = 0.65, kUprightTiltDeg = 35, kFallLookback_s = 3.0;
-constexpr double kMovingSpeed = 0.15, kSwayDeg = 2.5, kTrend_s = 1.0;
+constexpr double kMovingSpeed = 0.15, kSwayDeg = 3.75, kTrend_s = 1.0;
 // A joint counts as seen at lifted confidence ≥ 0.5 (BlazePose visibility, halved for joints
 // the tracker inferred, 0.3 or less for bridged samples: pipeline/lift_landmarks.hpp).
 constexpr double kSeen = 0.5;
@@ -137,6 +138,39 @@ MotionEvidence::MotionEvidence(const Motion& m) {
   }
 }
 
+std::optional<double> MotionEvidence::trunk_sway_deg(std::int64_t begin, std::int64_t end) const {
+  // Only frames whose trunk was seen count: bridged or guessed frames are interpolations, and
+  // the sway they show is the lifting's, not the person's.
+  const auto n = static_cast<std::size_t>(end - begin);
+  std::vector<double> seen(n), weighted(n);
+  std::size_t seen_count = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    seen[k] = trunk_seen_[begin + k] ? 1.0 : 0.0;
+    weighted[k] = seen[k] * trunk_roll_deg_[begin + k];
+    seen_count += trunk_seen_[begin + k] ? 1 : 0;
+  }
+  if (2 * seen_count < n || seen_count < 3) return std::nullopt;
+  // The trend over seen frames only: the ratio of two renormalised Gaussians is the
+  // seen-weighted Gaussian mean.
+  const double sigma = kTrend_s * fps_;
+  const auto trend_num = smooth(weighted, sigma), trend_den = smooth(seen, sigma);
+  std::vector<double> detrended;
+  for (std::size_t k = 0; k < n; ++k)
+    if (seen[k] > 0 && trend_den[k] > 1e-9) detrended.push_back(trunk_roll_deg_[begin + k] - trend_num[k] / trend_den[k]);
+  if (detrended.size() < 3) return std::nullopt;
+  // A robust spread (1.4826 × MAD, the standard deviation for Gaussian noise): a sustained
+  // sway keeps it high (a sine of amplitude A gives 1.05 A, its standard deviation 0.71 A),
+  // while a few glitch frames (a pose latching onto a passer-by) that would inflate a standard
+  // deviation leave it alone.
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const double centre = median(detrended);
+  for (double& d : detrended) d = std::abs(d - centre);
+  return 1.4826 * median(detrended);
+}
+
 EvidenceCheck MotionEvidence::check(const std::string& condition, std::int64_t begin, std::int64_t end) const {
   EvidenceCheck c;
   const std::int64_t T = frames();
@@ -240,17 +274,16 @@ EvidenceCheck MotionEvidence::check(const std::string& condition, std::int64_t b
     for (std::size_t t = 1; t < sx.size(); ++t) speed.push_back(std::hypot(sx[t] - sx[t - 1], sz[t] - sz[t - 1]) * fps_);
     std::nth_element(speed.begin(), speed.begin() + speed.size() / 2, speed.end());
     const double median_speed = speed[speed.size() / 2];
-    const std::vector<double> roll(trunk_roll_deg_.begin() + begin, trunk_roll_deg_.begin() + end);
-    const auto trend = smooth(roll, sigma);
-    double mean = 0, var = 0;
-    for (std::size_t t = 0; t < roll.size(); ++t) mean += roll[t] - trend[t];
-    mean /= roll.size();
-    for (std::size_t t = 0; t < roll.size(); ++t) var += (roll[t] - trend[t] - mean) * (roll[t] - trend[t] - mean);
-    const double sway = std::sqrt(var / roll.size());
-    c.supported = median_speed >= kMovingSpeed && sway >= kSwayDeg;
+    const auto sway = trunk_sway_deg(begin, end);
+    if (!sway) {
+      c.supported = false;
+      c.finding = "the trunk is hidden or guessed for most of the window, so there is no sway to judge";
+      return c;
+    }
+    c.supported = median_speed >= kMovingSpeed && *sway >= kSwayDeg;
     char b[200];
     std::snprintf(b, sizeof b, "%s at %.2f m/s, the trunk swaying %.1f° sideways",
-                  median_speed >= kMovingSpeed ? "moving" : "standing still", median_speed, sway);
+                  median_speed >= kMovingSpeed ? "moving" : "standing still", median_speed, *sway);
     c.finding = b;
   } else {
     c.checked = false;  // a condition without a signature here

@@ -26,10 +26,12 @@
 //                     lowest foot joint, or trunk tilted > 55° with the pelvis < 0.55 m up)
 //                     with an upright frame (pelvis > 0.65 m up, trunk < 35° from vertical)
 //                     at most 3 s before it — a person found lying is not a fall seen
-//   staggering        moving (median pelvis speed ≥ 0.15 m/s) with a swaying trunk (standard
-//                     deviation of its sideways lean, 1 s trend removed, ≥ 2.5°), the feet seen
-//                     (mean ankle/foot confidence ≥ 0.5, when the motion has confidences) in at
-//                     least half the window: legs guessed below the frame's edge are no gait
+//   staggering        moving (median pelvis speed ≥ 0.15 m/s) with a swaying trunk: the robust
+//                     spread (1.4826 × median absolute deviation) of its sideways lean, 1 s
+//                     trend removed, ≥ 3.75°, over the frames where the trunk was seen (at
+//                     least half the window); the feet seen (mean ankle/foot confidence ≥ 0.5,
+//                     when the motion has confidences) in at least half the window: legs
+//                     guessed below the frame's edge are no gait
 // Heights are taken from the pelvis to the feet, so they do not depend on the trajectory
 // model's estimate of the floor. When the motion carries per-joint confidences (analyze's
 // lifted landmarks do), only what was seen counts: a wrist below confidence 0.5 (hidden behind
@@ -40,6 +42,7 @@
 //   auto c = ev.check("back_pain", 40, 120);             // rows [40, 120)
 //   if (!c.supported) std::cout << c.finding << "\n";   // "no hand is held behind the lower back"
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -73,6 +76,10 @@ class MotionEvidence {
   std::int64_t frames() const { return static_cast<std::int64_t>(pelvis_height_.size()); }
 
  private:
+  // Robust spread (degrees) of the trunk's sideways lean over the seen frames of [begin, end),
+  // its 1 s trend removed; nullopt when the trunk is seen in less than half of them.
+  std::optional<double> trunk_sway_deg(std::int64_t begin, std::int64_t end) const;
+
   double fps_ = 20;
   // Per frame.
   std::vector<double> hand_head_, hand_neck_, hand_chest_, hand_back_;  // metres (the nearer wrist)

@@ -182,6 +182,57 @@ TEST(KinematicEvidence, StaggeringNeedsTheFeetInView) {
   FAIL() << "no generated stagger showed its signature";
 }
 
+// Leans the upper body (spine3 and above) of frame t sideways by `degrees` about the pelvis,
+// towards the right hip.
+void lean_sideways(Motion& m, std::int64_t t, double degrees) {
+  const float* l = m.joint(t, 1);
+  const float* r = m.joint(t, 2);
+  double ax = r[0] - l[0], az = r[2] - l[2];
+  const double n = std::hypot(ax, az);
+  ax /= n, az /= n;
+  const float* p = m.joint(t, 0);
+  const float px = p[0], py = p[1], pz = p[2];
+  const double a = degrees * 3.14159265358979 / 180;
+  for (int j : {9, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21}) {
+    float* q = m.joint(t, j);
+    const double up = q[1] - py, side = (q[0] - px) * ax + (q[2] - pz) * az;
+    const double side2 = side * std::cos(a) + up * std::sin(a), up2 = -side * std::sin(a) + up * std::cos(a);
+    q[0] = static_cast<float>(q[0] + (side2 - side) * ax);
+    q[2] = static_cast<float>(q[2] + (side2 - side) * az);
+    q[1] = static_cast<float>(py + up2);
+  }
+}
+
+TEST(KinematicEvidence, StaggeringNeedsASustainedSwayNotAGlitch) {
+  // A generated walk does not sway. Three frames where the upper body jumps 35° sideways (a
+  // pose latching onto a passer-by for a moment) are a glitch, not a sway — they would
+  // inflate a standard deviation of the lean to about 6.5°; the robust spread ignores them. The
+  // same walk leaning ±8° sideways at 0.5 Hz for the whole window sways.
+  const Motion walk = clip_of(ActionId::Walk, 0).joints;
+  const std::int64_t T = std::min<std::int64_t>(walk.frames(), 80);
+  ASSERT_GE(T, 60);
+  const auto plain = MotionEvidence(walk).check("staggering", 0, T);
+  EXPECT_FALSE(plain.supported) << plain.finding;
+  EXPECT_NE(plain.finding.find("moving"), std::string::npos) << plain.finding;
+  Motion glitch = walk;
+  for (std::int64_t t = 30; t < 33; ++t) lean_sideways(glitch, t, 35);
+  const auto g = MotionEvidence(glitch).check("staggering", 0, T);
+  EXPECT_FALSE(g.supported) << g.finding;
+  Motion sway = walk;
+  for (std::int64_t t = 0; t < T; ++t) lean_sideways(sway, t, 8 * std::sin(2 * 3.14159265358979 * 0.5 * t / 20.0));
+  const auto s = MotionEvidence(sway).check("staggering", 0, T);
+  EXPECT_TRUE(s.supported) << s.finding;
+  // Only frames whose trunk was seen count: the same sway on a track whose trunk was bridged
+  // (confidence 0.3) in most frames is not judged.
+  Motion bridged = sway;
+  bridged.confidence.assign(bridged.frames() * 22, 1.0f);
+  for (std::int64_t t = 0; t < 2 * T / 3; ++t)
+    for (int j : {0, 1, 2, 3, 9, 12, 16, 17}) bridged.confidence[t * 22 + j] = 0.3f;
+  const auto b = MotionEvidence(bridged).check("staggering", 0, T);
+  EXPECT_FALSE(b.supported);
+  EXPECT_NE(b.finding.find("trunk"), std::string::npos) << b.finding;
+}
+
 TEST(KinematicEvidence, NormalClassesAreNotChecked) {
   const MotionEvidence ev(standing(40));
   const auto k = ev.check("walk", 0, 40);

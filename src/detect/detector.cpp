@@ -30,6 +30,11 @@ namespace oad2d::detect {
 namespace {
 
 constexpr double kFps = 20.0;
+// The falling_down probability of a window whose motion shows a fall by itself. The rule
+// fired on none of the 1 928 non-fall clips of the 2 000-clip synthetic corpus, nor on any
+// person judged in the real ordinary clips and vtest.avi (docs/detection.md), and on 79 % of synthetic
+// falls (the rest end before the body has been down 1 s).
+constexpr double kSeenFallProbability = 0.95;
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::int64_t rows_of(double s) { return static_cast<std::int64_t>(std::llround(s * kFps)); }
@@ -164,6 +169,7 @@ struct Detector::Impl {
         v.evidence = ev->check(words.condition, plan[i].first, plan[i].second).finding;
       }
       if (v.label == "normal") v.activity = most_probable_normal(v.probabilities);
+      raise_seen_fall(v, *ev, plan[i].first, plan[i].second, th);
       out.push_back(std::move(v));
     }
     return out;
@@ -171,13 +177,47 @@ struct Detector::Impl {
 
   // The LLM gives a condition without probabilities: one the motion contradicts is overruled.
   void check_llm_verdict(Verdict& v, const MotionEvidence& ev, std::int64_t b, std::int64_t e) const {
-    if (v.label != "abnormal" || v.condition.empty()) return;
+    raise_seen_fall(v, ev, b, e, kNaN);
+    if (v.raised_by_motion || v.label != "abnormal" || v.condition.empty()) return;
     const EvidenceCheck c = ev.check(v.condition, b, e);
     v.evidence = c.finding;
     if (!c.checked || c.supported) return;
     v.overruled_condition = v.condition;
     v.condition.clear();
     v.label = "normal";
+  }
+
+  // A fall the motion shows by itself (upright → floor in ≤ 0.5 s, then down ≥ 1 s, trunk
+  // seen) is a fall whatever the words say: the describer names what it knows, and a
+  // collapse it has not seen often comes out as a yawn or a wave. The embedded backends'
+  // falling_down probability is lifted to kSeenFallProbability (the others scaled to the
+  // rest); `threshold` NaN: an LLM verdict, without probabilities.
+  static void raise_seen_fall(Verdict& v, const MotionEvidence& ev, std::int64_t b, std::int64_t e, double threshold) {
+    if (v.condition == "falling_down") return;
+    const auto fall = ev.seen_fall(b, e);
+    if (!fall.found) return;
+    const std::string said = v.label == "abnormal" ? v.condition : v.overruled_condition;
+    if (!std::isnan(threshold) && !v.probabilities.empty()) {
+      const auto& cls = all_classes();
+      std::vector<double> p = v.probabilities;
+      double rest = 0;
+      for (std::size_t i = 0; i < p.size() && i < cls.size(); ++i)
+        if (cls[i].name != std::string("falling_down")) rest += p[i];
+      for (std::size_t i = 0; i < p.size() && i < cls.size(); ++i)
+        p[i] = cls[i].name == std::string("falling_down") ? std::max(p[i], kSeenFallProbability)
+                                                          : (rest > 0 ? p[i] / rest * (1 - kSeenFallProbability) : 0.0);
+      Verdict raised = verdict_from_probs(p, std::min(threshold, kSeenFallProbability));
+      raised.condition = "falling_down";
+      raised.label = "abnormal";
+      v = std::move(raised);
+    } else {
+      v.label = "abnormal";
+      v.condition = "falling_down";
+      v.explanation.clear();
+    }
+    v.overruled_condition = said == "falling_down" ? std::string() : said;
+    v.evidence = fall.finding;
+    v.raised_by_motion = true;
   }
 
   ClipVerdict run(const motion::Features* f, std::vector<std::pair<std::int64_t, std::int64_t>> plan,
@@ -322,6 +362,10 @@ struct Detector::Impl {
       const auto& w = ws[top];
       if (cv.backend == "llm" || (cv.backend == "mixed" && w.backend == "llm")) {
         e += "The language model judged " + cite(w) + ": " + w.verdict.explanation;
+      } else if (w.verdict.raised_by_motion) {
+        e += "The motion of " + fmt_s(w.start_s) + "–" + fmt_s(w.end_s) + " s shows a fall by itself: " + w.verdict.evidence +
+             (w.description.empty() ? std::string(".") : ", although the words read \"" + w.description + "\".") +
+             " Review the footage.";
       } else {
         e += (w.backend == "visual" ? "The movement pattern of " : "The description of ") + cite(w) +
              " matches " + (info ? std::string(info->definition) : readable_class(v.condition));
@@ -364,7 +408,10 @@ struct Detector::Impl {
     // Window explanations, short.
     for (auto& w : cv.windows) {
       if (!w.verdict.explanation.empty()) continue;  // the LLM's own words
-      if (w.verdict.label == "abnormal")
+      if (w.verdict.raised_by_motion)
+        w.verdict.explanation = "a fall seen in the motion: " + w.verdict.evidence +
+                                (w.description.empty() ? std::string() : " (the words: \"" + w.description + "\")");
+      else if (w.verdict.label == "abnormal")
         w.verdict.explanation = "looks like " + readable_class(w.verdict.condition) +
                                 (probs ? " (p = " + fmt_p(w.verdict.p_abnormal) + ")" : "") +
                                 (w.verdict.evidence.empty() ? "" : "; " + w.verdict.evidence);
@@ -556,6 +603,7 @@ nlohmann::ordered_json verdict_json(const ClipVerdict& v) {
     put_verdict_fields(x, w.verdict);
     x["evidence"] = str_or_null(w.verdict.evidence);
     x["overruled_condition"] = str_or_null(w.verdict.overruled_condition);
+    x["raised_by_motion"] = w.verdict.raised_by_motion;
     x["explanation"] = w.verdict.explanation;
     x["backend"] = str_or_null(w.backend);
     x["error"] = str_or_null(w.error);

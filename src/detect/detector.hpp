@@ -30,7 +30,10 @@
 // embedded backends, weighed by the motion's kinematic evidence of each condition
 // (evidence.hpp; DetectorOptions::kinematic_check) → p_abnormal = Σ P(condition classes),
 // condition = the most probable condition. The LLM's condition is checked the same way: one
-// whose signature is absent is overruled (label normal, overruled_condition says which). Label abnormal when p_abnormal ≥ threshold (from the model's meta.json, tuned
+// whose signature is absent is overruled (label normal, overruled_condition says which). A
+// window whose motion shows a fall by itself (MotionEvidence::seen_fall) is falling_down
+// whatever the words (raised_by_motion; probability 0.95 for the embedded backends). Label
+// abnormal when p_abnormal ≥ threshold (from the model's meta.json, tuned
 // on its validation split; DetectorOptions::threshold overrides it). The clip is abnormal when
 // any window is; its p_abnormal is the maximum over windows and its condition that of the
 // most abnormal window; abnormal_spans are the merged time spans of the abnormal windows.
@@ -77,8 +80,9 @@ struct DetectorOptions {
   // M2T model is absent); "text"/"llm": false means judge_descriptions() only.
   bool describe = true;
   // Weigh each window's conditions by the kinematic evidence of the motion (evidence.hpp): a
-  // condition whose physical signature is absent loses most of its probability. Needs the
-  // motion (judge(features / joints), or judge_descriptions with features).
+  // condition whose physical signature is absent loses its probability, and a fall the motion
+  // shows by itself is raised whatever the words. Needs the motion (judge(features / joints),
+  // or judge_descriptions with features).
   bool kinematic_check = true;
 };
 
@@ -97,6 +101,9 @@ struct Verdict {
   // the motion contradicts it. "" when not checked.
   std::string evidence;
   std::string overruled_condition;  // the condition the words said and the motion contradicted
+  // The condition (falling_down) comes from the motion's own evidence, a fall seen
+  // (MotionEvidence::seen_fall), not from the words.
+  bool raised_by_motion = false;
 };
 
 struct WindowVerdict {
@@ -166,7 +173,8 @@ std::vector<std::pair<std::int64_t, std::int64_t>> plan_windows(std::int64_t row
 // {"label", "condition", "confidence", "p_abnormal", "explanation", "activity", "backend",
 //  "backend_requested", "error", "duration_s", "abnormal_spans": [...],
 //  "windows": [{"start_s", "end_s", "description", "label", "condition", "confidence",
-//               "p_abnormal", "activity", "evidence", "overruled_condition", "backend", "error",
+//               "p_abnormal", "activity", "evidence", "overruled_condition", "raised_by_motion",
+//               "backend", "error",
 //               "tokens"}], "kinematic_check", "models": {...}}
 nlohmann::ordered_json verdict_json(const ClipVerdict& v);
 

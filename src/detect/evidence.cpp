@@ -28,6 +28,7 @@ constexpr double kBriefHold_s = 0.5, kHeldHold_s = 1.5;
 constexpr double kBendDeg = 25;
 constexpr double kDownPelvis = 0.35, kDownTiltDeg = 55, kDownTiltPelvis = 0.55;
 constexpr double kUprightPelvis = 0.65, kUprightTiltDeg = 35, kFallLookback_s = 3.0;
+constexpr double kSeenFallDescent_s = 0.5, kLowPelvis = 0.5, kSeenFallLow_s = 1.0;
 constexpr double kMovingSpeed = 0.15, kSwayDeg = 3.75, kTrend_s = 1.0;
 // A joint counts as seen at lifted confidence ≥ 0.5 (BlazePose visibility, halved for joints
 // the tracker inferred, 0.3 or less for bridged samples: pipeline/lift_landmarks.hpp).
@@ -171,6 +172,48 @@ std::optional<double> MotionEvidence::trunk_sway_deg(std::int64_t begin, std::in
   return 1.4826 * median(detrended);
 }
 
+std::int64_t MotionEvidence::hold_frames(double s) const { return static_cast<std::int64_t>(std::ceil(s * fps_ - 1e-9)); }
+
+bool MotionEvidence::down(std::int64_t t) const {
+  // Only frames whose trunk was seen: a track that slid onto a bush or a post gives a "body"
+  // lying at any angle.
+  if (!trunk_seen_[t]) return false;
+  return pelvis_height_[t] < kDownPelvis || (trunk_tilt_deg_[t] > kDownTiltDeg && pelvis_height_[t] < kDownTiltPelvis);
+}
+
+bool MotionEvidence::upright(std::int64_t t) const {
+  return trunk_seen_[t] && pelvis_height_[t] > kUprightPelvis && trunk_tilt_deg_[t] < kUprightTiltDeg;
+}
+
+MotionEvidence::SeenFall MotionEvidence::seen_fall(std::int64_t begin, std::int64_t end) const {
+  SeenFall f;
+  const std::int64_t T = frames();
+  begin = std::clamp<std::int64_t>(begin, 0, T);
+  end = std::clamp<std::int64_t>(end, begin, T);
+  const std::int64_t descent = hold_frames(kSeenFallDescent_s), low_needed = hold_frames(kSeenFallLow_s);
+  std::int64_t last_up = -1;
+  for (std::int64_t t = std::max<std::int64_t>(0, begin - descent); t < end; ++t) {
+    if (upright(t)) last_up = t;
+    if (t < begin || !down(t) || last_up < 0 || t - last_up > descent) continue;
+    std::int64_t e = t, seen = 0;
+    for (; e < T && pelvis_height_[e] < kLowPelvis; ++e) seen += trunk_seen_[e] ? 1 : 0;
+    if (e - t >= low_needed && 2 * seen >= e - t) {
+      f.found = true;
+      f.down_row = t;
+      f.descent_s = (t - last_up) / fps_;
+      f.low_s = (e - t) / fps_;
+      char b[200];
+      std::snprintf(b, sizeof b, "the body drops from upright to the floor in %.2f s and stays down %s%s", f.descent_s,
+                    seconds(f.low_s).c_str(), e >= T ? ", to the end of the track" : "");
+      f.finding = b;
+      return f;
+    }
+    last_up = -1;  // this drop did not stay down: a new one needs a new upright frame
+    t = std::max(t, e - 1);
+  }
+  return f;
+}
+
 EvidenceCheck MotionEvidence::check(const std::string& condition, std::int64_t begin, std::int64_t end) const {
   EvidenceCheck c;
   const std::int64_t T = frames();
@@ -178,7 +221,6 @@ EvidenceCheck MotionEvidence::check(const std::string& condition, std::int64_t b
   end = std::clamp<std::int64_t>(end, begin, T);
   if (!is_condition(condition)) return c;
   c.checked = true;
-  const auto hold_frames = [&](double s) { return static_cast<std::int64_t>(std::ceil(s * fps_ - 1e-9)); };
 
   // A wrist held near a body part.
   auto reach = [&](const std::vector<double>& dist, const std::vector<int>& side, double radius, double hold_s,
@@ -218,15 +260,6 @@ EvidenceCheck MotionEvidence::check(const std::string& condition, std::int64_t b
                   most, c.supported ? seconds(run / fps_).c_str() : "");
     c.finding = b;
   } else if (condition == "falling_down") {
-    // Only frames whose trunk was seen: a track that slid onto a bush or a post gives a "body"
-    // lying at any angle.
-    auto down = [&](std::int64_t t) {
-      if (!trunk_seen_[t]) return false;
-      return pelvis_height_[t] < kDownPelvis || (trunk_tilt_deg_[t] > kDownTiltDeg && pelvis_height_[t] < kDownTiltPelvis);
-    };
-    auto upright = [&](std::int64_t t) {
-      return trunk_seen_[t] && pelvis_height_[t] > kUprightPelvis && trunk_tilt_deg_[t] < kUprightTiltDeg;
-    };
     c.supported = false;
     const std::int64_t look = hold_frames(kFallLookback_s);
     std::int64_t last_up = -1;  // the latest upright frame before t (any time before `begin` too)

@@ -73,9 +73,28 @@ class MotionEvidence {
   // to the motion. Normal classes and unknown names: checked = false, supported = true.
   EvidenceCheck check(const std::string& condition, std::int64_t begin, std::int64_t end) const;
 
+  // A fall the motion shows by itself, whatever the words: an upright frame, at most 0.5 s
+  // later a down frame inside rows [begin, end) (the falling_down signature's postures, trunk
+  // seen), then the pelvis below 0.5 m above the lowest foot for ≥ 1 s from there (rows past
+  // `end` count), the trunk seen in at least half of those frames. Synthetic pick-ups and
+  // tie-shoes reach "down" as fast, but never stay low; a track that slid off its person is
+  // low unseen.
+  struct SeenFall {
+    bool found = false;
+    std::int64_t down_row = -1;   // the first down frame
+    double descent_s = 0;         // from the last upright frame to it
+    double low_s = 0;             // how long the pelvis stays low from it
+    std::string finding;          // in words, when found
+  };
+  SeenFall seen_fall(std::int64_t begin, std::int64_t end) const;
+
   std::int64_t frames() const { return static_cast<std::int64_t>(pelvis_height_.size()); }
 
  private:
+  std::int64_t hold_frames(double seconds) const;  // frames in `seconds`, rounded up
+  // The falling_down signature's postures (the trunk seen).
+  bool down(std::int64_t t) const;
+  bool upright(std::int64_t t) const;
   // Robust spread (degrees) of the trunk's sideways lean over the seen frames of [begin, end),
   // its 1 s trend removed; nullopt when the trunk is seen in less than half of them.
   std::optional<double> trunk_sway_deg(std::int64_t begin, std::int64_t end) const;

@@ -102,6 +102,7 @@ nlohmann::ordered_json window_json(const detect::WindowVerdict& w, double offset
   j["explanation"] = w.verdict.explanation;
   if (!w.verdict.evidence.empty()) j["evidence"] = w.verdict.evidence;
   if (!w.verdict.overruled_condition.empty()) j["overruled_condition"] = w.verdict.overruled_condition;
+  if (w.verdict.raised_by_motion) j["raised_by_motion"] = true;
   j["backend"] = w.backend;
   if (!w.error.empty()) j["error"] = w.error;
   return j;
@@ -116,7 +117,8 @@ std::string person_explanation(int id, const std::vector<std::pair<const detect:
     // Merge consecutive abnormal windows into spans and cite each with its description.
     struct Span {
       double a, b, p;
-      std::string condition, description;
+      std::string condition, description, evidence;
+      bool raised_by_motion;
     };
     std::vector<Span> spans;
     for (const auto& [w, off] : windows) {
@@ -128,8 +130,13 @@ std::string person_explanation(int id, const std::vector<std::pair<const detect:
           spans.back().p = w->verdict.p_abnormal;
           spans.back().description = w->description;
         }
+        if (w->verdict.raised_by_motion && !spans.back().raised_by_motion) {
+          spans.back().raised_by_motion = true;
+          spans.back().evidence = w->verdict.evidence;
+        }
       } else {
-        spans.push_back({a, b, w->verdict.p_abnormal, w->verdict.condition, w->description});
+        spans.push_back({a, b, w->verdict.p_abnormal, w->verdict.condition, w->description, w->verdict.evidence,
+                         w->verdict.raised_by_motion});
       }
     }
     std::snprintf(buf, sizeof buf, "Person #%d shows signs of abnormal behaviour: ", id);
@@ -139,7 +146,11 @@ std::string person_explanation(int id, const std::vector<std::pair<const detect:
       if (i) out += "; ";
       out += detect::readable_class(s.condition.empty() ? "an abnormal motion" : s.condition) + " from " +
              clock_time(s.a) + " to " + clock_time(s.b);
-      if (!s.description.empty()) out += " (the motion reads as \"" + s.description + "\")";
+      if (s.raised_by_motion)
+        out += " (seen in the motion itself: " + s.evidence +
+               (s.description.empty() ? std::string(")") : "; the words read \"" + s.description + "\")");
+      else if (!s.description.empty())
+        out += " (the motion reads as \"" + s.description + "\")";
       if (std::isfinite(s.p)) {
         std::snprintf(buf, sizeof buf, ", probability %.2f", s.p);
         out += buf;

@@ -24,6 +24,7 @@
 #include "oad2d/core/npy.hpp"
 #include "oad2d/detect/classes.hpp"
 #include "oad2d/detect/detector.hpp"
+#include "oad2d/detect/evidence.hpp"
 #include "oad2d/detect/text_classifier.hpp"
 #include "support/test_support.hpp"
 
@@ -337,6 +338,46 @@ TEST(Detector, LlmConditionWithoutItsSignatureIsOverruled) {
   EXPECT_FALSE(words.kinematic_check);
   EXPECT_EQ(words.verdict.label, "abnormal");
   EXPECT_TRUE(d::verdict_json(words)["windows"][0]["overruled_condition"].is_null());
+}
+
+TEST(Detector, AFallSeenInTheMotionIsRaisedWhateverTheWords) {
+  // The describer calls a collapse it has not seen "a yawn"; the motion shows the drop to the
+  // floor and the body staying there, so the window is a fall (real case: the dorm-room
+  // collapse of docs/analyze.md).
+  oad2d::test::TempDir tmp;
+  auto o = text_options(make_text_model(tmp));
+  const auto det = d::Detector::load(o);
+  for (int index = 0; index < 6; ++index) {
+    const auto clip = oad2d::synth::generate_chain(7, index, {oad2d::synth::ActionId::FallingDown}, 0);
+    const oad2d::detect::MotionEvidence ev(clip.joints);
+    const auto seen = ev.seen_fall(0, ev.frames());
+    if (!seen.found) continue;  // a clip that ends before the body has been down 1 s
+    const auto f = oad2d::motion::compute_features(clip.joints);
+    const double t0 = 0, t1 = f.frames / 20.0;
+    const auto v = det.judge_descriptions({{t0, t1, "a woman waves a hand"}}, &f);
+    EXPECT_EQ(v.verdict.label, "abnormal");
+    EXPECT_EQ(v.verdict.condition, "falling_down");
+    ASSERT_EQ(v.windows.size(), 1u);
+    EXPECT_TRUE(v.windows[0].verdict.raised_by_motion);
+    EXPECT_NEAR(v.windows[0].verdict.p_abnormal, 0.95, 0.01);
+    EXPECT_NE(v.windows[0].verdict.evidence.find("drops from upright to the floor"), std::string::npos)
+        << v.windows[0].verdict.evidence;
+    EXPECT_NE(v.verdict.explanation.find("shows a fall by itself"), std::string::npos) << v.verdict.explanation;
+    EXPECT_NE(v.verdict.explanation.find("waves a hand"), std::string::npos) << v.verdict.explanation;
+    EXPECT_EQ(d::verdict_json(v)["windows"][0]["raised_by_motion"], true);
+    // The words alone (no kinematic check): an ordinary wave.
+    auto words = o;
+    words.kinematic_check = false;
+    const auto w = d::Detector::load(words).judge_descriptions({{t0, t1, "a woman waves a hand"}}, &f);
+    EXPECT_EQ(w.verdict.label, "normal");
+    EXPECT_FALSE(w.windows[0].verdict.raised_by_motion);
+    // An ordinary motion with the same words stays normal.
+    const auto sit = features_of(oad2d::synth::ActionId::SitDown, 2);
+    const auto s = det.judge_descriptions({{0, sit.frames / 20.0, "a woman waves a hand"}}, &sit);
+    EXPECT_EQ(s.verdict.label, "normal");
+    return;
+  }
+  FAIL() << "no generated fall stayed down 1 s";
 }
 
 // Issue #6: real capture of ordinary activity (the HumanML3D sample, every CMU take) comes out

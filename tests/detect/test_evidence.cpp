@@ -157,6 +157,44 @@ TEST(KinematicEvidence, AFallIsUprightThenDownWithinSeconds) {
   EXPECT_FALSE(MotionEvidence(unseen).check("falling_down", 20, 100).supported);
 }
 
+TEST(KinematicEvidence, AFallSeenIsAFastDropThatStaysDown) {
+  // Standing, then on the floor from frame 40 on: a drop in one frame that stays down 8 s.
+  Motion fall = standing(200);
+  for (std::int64_t t = 40; t < 200; ++t) lie_down(fall, t);
+  const auto seen = MotionEvidence(fall).seen_fall(20, 100);
+  EXPECT_TRUE(seen.found);
+  EXPECT_EQ(seen.down_row, 40);
+  EXPECT_NEAR(seen.descent_s, 0.05, 1e-9);
+  EXPECT_NEAR(seen.low_s, 8.0, 1e-9);
+  EXPECT_NE(seen.finding.find("to the end of the track"), std::string::npos) << seen.finding;
+  // The drop must happen inside the rows asked about.
+  EXPECT_FALSE(MotionEvidence(fall).seen_fall(60, 100).found);
+  // Down for 0.5 s, then up again (a squat, a stumble caught): not a fall seen.
+  Motion squat = standing(200);
+  for (std::int64_t t = 40; t < 50; ++t) lie_down(squat, t);
+  EXPECT_FALSE(MotionEvidence(squat).seen_fall(0, 200).found);
+  // Lowered over 2 s (lying down on purpose): the last upright frame is too long before the
+  // first down one.
+  Motion slow = standing(200);
+  for (std::int64_t t = 40; t < 200; ++t) {
+    const double u = std::min(1.0, (t - 40) / 40.0);
+    const float* p = slow.joint(t, 0);
+    float lowest = 1e9f;
+    for (int j : {7, 8, 10, 11}) lowest = std::min(lowest, slow.joint(t, j)[1]);
+    const float drop = static_cast<float>(u * (p[1] - lowest - 0.12));
+    for (int j = 0; j < 22; ++j)
+      if (j != 7 && j != 8 && j != 10 && j != 11) slow.joint(t, j)[1] -= drop;
+  }
+  EXPECT_TRUE(MotionEvidence(slow).check("falling_down", 40, 120).supported);  // the signature, yes
+  EXPECT_FALSE(MotionEvidence(slow).seen_fall(40, 120).found);                 // a fall by itself, no
+  // The same fast drop with the trunk unseen once down (a track that slid off its person).
+  Motion unseen = fall;
+  unseen.confidence.assign(unseen.frames() * 22, 1.0f);
+  for (std::int64_t t = 41; t < 200; ++t)
+    for (int j = 0; j < 22; ++j) unseen.confidence[t * 22 + j] = 0.2f;
+  EXPECT_FALSE(MotionEvidence(unseen).seen_fall(20, 100).found);
+}
+
 TEST(KinematicEvidence, StaggeringNeedsMovement) {
   const auto k = MotionEvidence(standing(80)).check("staggering", 0, 80);
   EXPECT_FALSE(k.supported);

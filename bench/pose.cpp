@@ -5,6 +5,10 @@
 //   BM_PoseEndToEnd           `oad2d pose` pipeline (run_pose_video: decode, DIS flow, tracking,
 //                             occlusion completion, npz/json, overlay.avi) on a 640×480 clip made
 //                             from the first frames of vtest.avi, at 2 threads; counter fps
+//   BM_PoseStreamFlow/{0,1}   PoseStream on frames already decoded (the analyze front end):
+//                             0 = push(frame) computing each frame's DIS flow itself (baseline),
+//                             1 = the flow computed ahead on a producer thread (FlowAhead, as
+//                             analyze's decoding thread does); counter fps, same frames
 //   BM_OcclusionCompletion    the synthetic-occlusion benchmark (occlusion_eval.hpp) on vtest.avi:
 //                             landmark error against the clean run without completion (the
 //                             model's own output), on the occluded clip with and without flow
@@ -17,6 +21,7 @@
 // skipped with a message.
 //   bench_pose --benchmark_filter=Landmark --benchmark_min_time=2
 // Environment: OAD2D_BENCH_FRAMES (end-to-end clip length, default 120),
+//              OAD2D_BENCH_STREAM_VIDEO (BM_PoseStreamFlow's clip, default the 640×480 vtest clip),
 //              OAD2D_BENCH_OCC_FRAMES (occlusion clip length, default 200),
 //              OAD2D_BENCH_THREADS (network threads, default 2),
 //              OAD2D_BENCH_OCC_DUMP (folder: write the three runs' landmarks and the occluders),
@@ -24,8 +29,11 @@
 //              OAD2D_BENCH_OCC_MODEL (lite|full|heavy, default full).
 #include <benchmark/benchmark.h>
 
+#include <condition_variable>
 #include <cstdlib>
 #include <filesystem>
+#include <mutex>
+#include <thread>
 #include <memory>
 #include <string>
 
@@ -37,6 +45,7 @@
 #include "oad2d/vision/blazepose_landmarks.hpp"
 #include "oad2d/vision/model_paths.hpp"
 #include "oad2d/vision/occlusion_eval.hpp"
+#include "oad2d/vision/pose_stream.hpp"
 #include "oad2d/vision/pose_video.hpp"
 #include "oad2d/vision/video_io.hpp"
 
@@ -168,6 +177,73 @@ void BM_PoseEndToEnd(benchmark::State& state) {
   state.counters["threads"] = oad2d::nn::torch_threads();
 }
 BENCHMARK(BM_PoseEndToEnd)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+
+void BM_PoseStreamFlow(benchmark::State& state) {
+  if (!models_present(state)) return;
+  const bool ahead = state.range(0) == 1;
+  const char* video_env = std::getenv("OAD2D_BENCH_STREAM_VIDEO");
+  std::string video = video_env && *video_env ? video_env : "";
+  if (video.empty()) {
+    if (!std::filesystem::exists(kVtest)) {
+      state.SkipWithError("vtest.avi not installed (opencv-doc)");
+      return;
+    }
+    video = clip_640x480(env_int("OAD2D_BENCH_FRAMES", 120));
+  }
+  std::vector<ov::Frame> frames;
+  {
+    ov::VideoReader r(video);
+    ov::Frame f;
+    while (static_cast<int>(frames.size()) < env_int("OAD2D_BENCH_FRAMES", 120) && r.next(f)) {
+      frames.push_back(f);
+      f = ov::Frame{};
+    }
+  }
+  ov::PoseVideoOptions o;
+  o.threads = bench_threads();
+  o.progress = false;
+  const auto n = frames.size();
+  for (auto _ : state) {
+    state.PauseTiming();
+    ov::PoseStream stream(o);  // model loading is not what is measured
+    state.ResumeTiming();
+    if (!ahead) {
+      for (const auto& f : frames) benchmark::DoNotOptimize(stream.push(f));
+      continue;
+    }
+    std::vector<ov::FlowField> flows(n);
+    std::vector<double> seconds(n);
+    std::mutex m;
+    std::condition_variable cv_ready;
+    std::size_t ready = 0;
+    std::thread producer([&] {
+      ov::FlowAhead flow_ahead(o);
+      for (std::size_t i = 0; i < n; ++i) {
+        double s = 0;
+        ov::FlowField fl = flow_ahead.next(frames[i], s);
+        std::lock_guard<std::mutex> lock(m);
+        flows[i] = std::move(fl);
+        seconds[i] = s;
+        ready = i + 1;
+        cv_ready.notify_one();
+      }
+    });
+    for (std::size_t i = 0; i < n; ++i) {
+      {
+        std::unique_lock<std::mutex> lock(m);
+        cv_ready.wait(lock, [&] { return ready > i; });
+      }
+      benchmark::DoNotOptimize(stream.push(frames[i], std::move(flows[i]), seconds[i]));
+    }
+    producer.join();
+  }
+  state.SetLabel(ahead ? "flow ahead" : "flow inline");
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["frames"] = static_cast<double>(n);
+  state.counters["load1"] = load1();
+  state.counters["threads"] = oad2d::nn::torch_threads();
+}
+BENCHMARK(BM_PoseStreamFlow)->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);
 
 void BM_OcclusionCompletion(benchmark::State& state) {
   if (!models_present(state)) return;

@@ -251,10 +251,18 @@ EvidenceCheck MotionEvidence::check(const std::string& condition, std::int64_t b
     c.finding = c.supported ? "both arms are raised or spread for " + seconds(run / fps_)
                             : std::string("the arms are never both raised or spread");
   } else if (condition == "nausea_vomiting") {
-    const auto [run, start] = longest_run(begin, end, [&](std::int64_t t) { return trunk_forward_deg_[t] >= kBendDeg; });
+    // Only frames whose trunk was seen: a track left on a bush or a rock "bends" at any angle.
+    const auto [run, start] =
+        longest_run(begin, end, [&](std::int64_t t) { return trunk_seen_[t] && trunk_forward_deg_[t] >= kBendDeg; });
     c.supported = run >= hold_frames(kBriefHold_s);
     double most = -90;
-    for (std::int64_t t = begin; t < end; ++t) most = std::max(most, trunk_forward_deg_[t]);
+    std::int64_t seen = 0;
+    for (std::int64_t t = begin; t < end; ++t)
+      if (trunk_seen_[t]) most = std::max(most, trunk_forward_deg_[t]), ++seen;
+    if (!c.supported && 2 * seen < end - begin) {
+      c.finding = "the trunk is hidden or guessed for most of the window, so there is no bend to judge";
+      return c;
+    }
     char b[160];
     std::snprintf(b, sizeof b, c.supported ? "the trunk bends forward (up to %.0f°) for %s" : "the trunk never bends forward (at most %.0f°)%s",
                   most, c.supported ? seconds(run / fps_).c_str() : "");

@@ -1,6 +1,6 @@
 // run_analyze: the streaming orchestration of `oad2d analyze` (analyze.hpp). The maths lives
 // in the stages; this file only moves data between them, in three threads:
-//   decode   VideoReader → a bounded queue of frames
+//   decode   VideoReader + each frame's backward optical flow (FlowAhead) → a bounded queue
 //   front    (calling thread) PoseStream::push, PersonBuffer per track, closes lost tracks
 //   back     analyze_person on each closed track, one at a time (the models are shared)
 #include "oad2d/pipeline/analyze.hpp"
@@ -25,6 +25,7 @@
 #include "oad2d/core/atomic_file.hpp"
 #include "oad2d/core/error.hpp"
 #include "oad2d/core/progress.hpp"
+#include "oad2d/core/runtime.hpp"
 #include "oad2d/language/m2t_tasks.hpp"
 #include "oad2d/core/version.hpp"
 #include "oad2d/pipeline/report_html.hpp"
@@ -169,6 +170,8 @@ std::string default_trajectory_dir() { return language::default_model_dir("traje
 
 }  // namespace
 
+int default_analyze_threads() { return std::max(1, hardware_threads() - 1); }
+
 AnalyzeSummary run_analyze(const AnalyzeOptions& options) {
   if (options.out_dir.empty()) throw UsageError("analyze: --out is required");
   if (options.close_after_s <= 0) throw UsageError("analyze: --close-after must be > 0");
@@ -192,14 +195,26 @@ AnalyzeSummary run_analyze(const AnalyzeOptions& options) {
   BackEndWorker worker(backend, image_size);
 
   // ---- decode thread -------------------------------------------------------------------------
-  BoundedQueue<vision::Frame> queue(4);
+  // It also computes each frame's backward optical flow, so that the flow of frame t+1
+  // overlaps the landmark models on frame t (the front end's two big costs, 1 : 4 on a 640×480
+  // clip with one person).
+  struct Decoded {
+    vision::Frame frame;
+    vision::FlowField flow;
+    double flow_seconds = 0;
+  };
+  BoundedQueue<Decoded> queue(4);
   std::int64_t max_frames = options.max_frames;
   std::thread decoder([&] {
     try {
+      vision::FlowAhead flow_ahead(options.pose);
       vision::Frame f;
       std::int64_t n = 0;
       while ((max_frames < 0 || n < max_frames) && reader.next(f)) {
-        if (!queue.push(f)) return;
+        Decoded d;
+        d.flow = flow_ahead.next(f, d.flow_seconds);
+        d.frame = f;
+        if (!queue.push(d)) return;
         f = vision::Frame{};  // the queue holds the pixels; decode into a fresh buffer
         ++n;
       }
@@ -210,7 +225,7 @@ AnalyzeSummary run_analyze(const AnalyzeOptions& options) {
   });
   struct JoinOnExit {
     std::thread& t;
-    BoundedQueue<vision::Frame>& q;
+    BoundedQueue<Decoded>& q;
     ~JoinOnExit() {
       q.cancel();
       if (t.joinable()) t.join();
@@ -240,9 +255,10 @@ AnalyzeSummary run_analyze(const AnalyzeOptions& options) {
     ++submitted;
   };
 
-  vision::Frame frame;
-  while (queue.pop(frame)) {
-    const vision::PoseFrameResult r = stream.push(frame);
+  Decoded decoded;
+  while (queue.pop(decoded)) {
+    const vision::Frame& frame = decoded.frame;
+    const vision::PoseFrameResult r = stream.push(frame, std::move(decoded.flow), decoded.flow_seconds);
     ++frames;
     last_time = r.time_s;
     if (first_time < 0) first_time = r.time_s;

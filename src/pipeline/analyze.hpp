@@ -69,6 +69,12 @@ struct AnalyzeSummary {
 
 AnalyzeSummary run_analyze(const AnalyzeOptions& options);
 
+// The network threads `oad2d analyze` uses when --threads is not given: all cores but one,
+// which is left to the decoding thread and its optical flow (at least 1). Measured on 2 cores
+// (docs/analyze.md, "Speed and memory"): 1 network thread + the flow ahead runs 1.1–1.6×
+// faster than 2 threads, which contend with the flow and with the back end's M2T.
+int default_analyze_threads();
+
 // ---- the back end on its own (tests, other front ends) -------------------------------------
 
 struct PersonMotionResult {

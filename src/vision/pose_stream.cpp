@@ -98,7 +98,9 @@ struct PoseStream::Impl {
 PoseStream::PoseStream(const PoseVideoOptions& options) : impl_(std::make_unique<Impl>(options)) {}
 PoseStream::~PoseStream() = default;
 
-PoseFrameResult PoseStream::push(const Frame& frame) {
+PoseFrameResult PoseStream::push(const Frame& frame) { return push(frame, FlowField{}, 0.0); }
+
+PoseFrameResult PoseStream::push(const Frame& frame, FlowField backward_flow, double flow_seconds) {
   Impl& s = *impl_;
   if (frame.empty() || frame.image.type() != CV_8UC3)
     throw InputError(frame_label(frame) + ": expected a non-empty 8-bit BGR image");
@@ -123,9 +125,14 @@ PoseFrameResult PoseStream::push(const Frame& frame) {
   r.time_s = frame.timestamp;
   r.frame_size = frame.size();
   if (s.options.flow_enabled && !s.prev.empty()) {
-    const auto tf = Clock::now();
-    r.flow = s.flow_estimator.backward(frame.image, s.prev.image);
-    r.flow_seconds = since(tf);
+    if (!backward_flow.empty() && backward_flow.flow.size() == frame.size()) {
+      r.flow = std::move(backward_flow);
+      r.flow_seconds = flow_seconds;
+    } else {
+      const auto tf = Clock::now();
+      r.flow = s.flow_estimator.backward(frame.image, s.prev.image);
+      r.flow_seconds = since(tf);
+    }
   }
   const auto tm = Clock::now();
   r.people = s.tracker->process(frame, r.flow.empty() ? nullptr : &r.flow);
@@ -138,6 +145,21 @@ PoseFrameResult PoseStream::push(const Frame& frame) {
   s.last_time = frame.timestamp;
   ++s.frames;
   return r;
+}
+
+FlowAhead::FlowAhead(const PoseVideoOptions& options) : enabled_(options.flow_enabled), estimator_(options.flow) {}
+
+FlowField FlowAhead::next(const Frame& frame, double& seconds) {
+  seconds = 0;
+  FlowField f;
+  if (enabled_ && !prev_.empty() && !frame.empty() && frame.size() == prev_.size() &&
+      frame.image.type() == prev_.image.type() && frame.image.type() == CV_8UC3) {
+    const auto t = Clock::now();
+    f = estimator_.backward(frame.image, prev_.image);
+    seconds = since(t);
+  }
+  prev_ = frame;
+  return f;
 }
 
 std::int64_t PoseStream::frames() const { return impl_->frames; }

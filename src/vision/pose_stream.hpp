@@ -80,6 +80,11 @@ class PoseStream {
   // Processes one frame: flow against the previous pushed frame, then tracking. The frame's
   // pixels are shared (not copied) until the next push.
   PoseFrameResult push(const Frame& frame);
+  // The same with the backward flow (this frame → the previous pushed one) already computed by
+  // the caller, e.g. on the decoding thread so that the flow of frame t+1 overlaps the
+  // tracking of frame t (ComputeFlowAhead below). A field that is empty or of another size
+  // where one is needed is computed here instead; with flow disabled it is ignored.
+  PoseFrameResult push(const Frame& frame, FlowField backward_flow, double flow_seconds);
 
   std::int64_t frames() const;       // frames pushed so far
   const PoseTrackerStats& tracker_stats() const;
@@ -93,6 +98,23 @@ class PoseStream {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+};
+
+// The backward flow of consecutive frames of one stream, for a producer thread ahead of
+// PoseStream::push(frame, flow, seconds): the same estimator settings, the same previous
+// frame. A frame whose size differs from the previous one gets an empty field (PoseStream
+// then reports the size change, naming the frame).
+class FlowAhead {
+ public:
+  explicit FlowAhead(const PoseVideoOptions& options);
+  // Flow of `frame` against the frame given before it (empty for the first, or when flow is
+  // disabled); `seconds` receives the time it took.
+  FlowField next(const Frame& frame, double& seconds);
+
+ private:
+  bool enabled_;
+  FlowEstimator estimator_;
+  Frame prev_;
 };
 
 }  // namespace oad2d::vision

@@ -332,6 +332,21 @@ TEST(Detector, LlmConditionWithoutItsSignatureIsOverruled) {
   EXPECT_EQ(w.verdict.label, "abnormal");
   EXPECT_EQ(w.verdict.condition, "chest_pain");
   EXPECT_NE(w.windows[0].verdict.evidence.find("held to the chest"), std::string::npos) << w.windows[0].verdict.evidence;
+  // A fall the motion shows by itself replaces the model's condition.
+  for (int index = 0; index < 6; ++index) {
+    const auto clip = oad2d::synth::generate_chain(7, index, {oad2d::synth::ActionId::FallingDown}, 0);
+    const oad2d::detect::MotionEvidence ev(clip.joints);
+    if (!ev.seen_fall(0, ev.frames()).found) continue;
+    const auto fall = oad2d::motion::compute_features(clip.joints);
+    const auto r = det.judge_descriptions({{0, fall.frames / 20.0, "a person holds the chest"}}, &fall);
+    EXPECT_EQ(r.verdict.label, "abnormal");
+    EXPECT_EQ(r.verdict.condition, "falling_down");
+    EXPECT_TRUE(r.windows[0].verdict.raised_by_motion);
+    EXPECT_EQ(r.windows[0].verdict.overruled_condition, "chest_pain");
+    EXPECT_NE(r.windows[0].verdict.explanation.find("a fall seen in the motion"), std::string::npos)
+        << r.windows[0].verdict.explanation;
+    break;
+  }
   // Without the check, the words alone decide.
   o.kinematic_check = false;
   const auto words = d::Detector::load(o).judge_descriptions({{0, 2, "a person holds the chest"}}, &turn);

@@ -195,6 +195,26 @@ TEST(KinematicEvidence, AFallSeenIsAFastDropThatStaysDown) {
   EXPECT_FALSE(MotionEvidence(unseen).seen_fall(20, 100).found);
 }
 
+TEST(KinematicEvidence, ABendNeedsTheTrunkSeen) {
+  // A generated vomiting bend shows its signature; the same motion on a track whose trunk the
+  // lifting only guessed (confidence 0.12: the track had slid onto a bush in vtest.avi) has no
+  // bend to judge.
+  for (int i = 0; i < 4; ++i) {
+    Motion m = clip_of(ActionId::NauseaVomiting, i).joints;
+    const std::int64_t T = m.frames();
+    if (!MotionEvidence(m).check("nausea_vomiting", 0, T).supported) continue;
+    m.confidence.assign(T * 22, 1.0f);
+    EXPECT_TRUE(MotionEvidence(m).check("nausea_vomiting", 0, T).supported);
+    for (std::int64_t t = 0; t < T; ++t)
+      for (int j : {0, 1, 2, 3, 6, 9, 12, 16, 17}) m.confidence[t * 22 + j] = 0.12f;
+    const auto k = MotionEvidence(m).check("nausea_vomiting", 0, T);
+    EXPECT_FALSE(k.supported);
+    EXPECT_NE(k.finding.find("trunk is hidden"), std::string::npos) << k.finding;
+    return;
+  }
+  FAIL() << "no generated vomiting bend showed its signature";
+}
+
 TEST(KinematicEvidence, StaggeringNeedsMovement) {
   const auto k = MotionEvidence(standing(80)).check("staggering", 0, 80);
   EXPECT_FALSE(k.supported);

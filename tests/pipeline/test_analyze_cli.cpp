@@ -12,6 +12,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "oad2d/core/runtime.hpp"
+#include "oad2d/pipeline/analyze.hpp"
 #include "support/test_support.hpp"
 #include "vision/video_test_util.hpp"
 
@@ -72,6 +74,9 @@ TEST(AnalyzeCli, RealClipPeopleFoundTrackedAndJudged) {
   expect_valid_against_schema(out + "/result.json");
   EXPECT_TRUE(result["person_found"].get<bool>());
   EXPECT_EQ(result["video"]["frames"], 80);
+  // Without --threads: all cores but one for the networks (one decodes and computes the flow).
+  EXPECT_EQ(result["timing"]["threads"], oad2d::pipeline::default_analyze_threads());
+  EXPECT_EQ(oad2d::pipeline::default_analyze_threads(), std::max(1, oad2d::hardware_threads() - 1));
   int judged = 0;
   for (const auto& p : result["people"]) {
     if (p["status"] != "judged") continue;

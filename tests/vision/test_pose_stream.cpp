@@ -3,6 +3,8 @@
 // ROIs per frame, reject frames that break the stream, and keep the caller's thread count.
 #include <gtest/gtest.h>
 
+#include <thread>
+
 #include "oad2d/core/error.hpp"
 #include "oad2d/nn/runtime.hpp"
 #include "oad2d/vision/model_paths.hpp"
@@ -107,6 +109,56 @@ TEST(PoseStream, GivesWhatRunPoseVideoRecordsFrameByFrame) {
     SCOPED_TRACE("record " + std::to_string(i));
     expect_same(got[i], expected[i]);
   }
+}
+
+TEST(PoseStream, FlowComputedAheadOnAnotherThreadGivesTheSamePeople) {
+  // analyze computes each frame's flow on its decoding thread (FlowAhead), ahead of push():
+  // the people and the flow must be exactly those of push(frame) computing it itself.
+  OAD2D_REQUIRE_POSE_MODELS(0);
+  oad2d::test::TempDir tmp;
+  OAD2D_REQUIRE_VTEST(vtest, tmp.path());
+  constexpr int kFrames = 8;
+  const ov::PoseVideoOptions o = lite_options(vtest);
+  std::vector<ov::Frame> frames;
+  {
+    ov::VideoReader reader(vtest);
+    ov::Frame f;
+    while (static_cast<int>(frames.size()) < kFrames && reader.next(f)) {
+      frames.push_back(f);
+      f = ov::Frame{};
+    }
+  }
+  ASSERT_EQ(static_cast<int>(frames.size()), kFrames);
+  std::vector<ov::FlowField> ahead(kFrames);
+  std::vector<double> seconds(kFrames, -1);
+  std::thread producer([&] {
+    ov::FlowAhead flow_ahead(o);
+    for (int i = 0; i < kFrames; ++i) ahead[i] = flow_ahead.next(frames[i], seconds[i]);
+  });
+  producer.join();
+  EXPECT_TRUE(ahead[0].empty());
+  ov::PoseStream self(o), given(o);
+  for (int i = 0; i < kFrames; ++i) {
+    SCOPED_TRACE("frame " + std::to_string(i));
+    const ov::PoseFrameResult a = self.push(frames[i]);
+    const ov::PoseFrameResult b = given.push(frames[i], ahead[i], seconds[i]);
+    ASSERT_EQ(a.flow.empty(), b.flow.empty());
+    if (!a.flow.empty()) {
+      EXPECT_EQ(cv::norm(a.flow.flow, b.flow.flow, cv::NORM_INF), 0.0);
+      EXPECT_DOUBLE_EQ(b.flow_seconds, seconds[i]);
+    }
+    const auto ra = a.records(), rb = b.records();
+    ASSERT_EQ(ra.size(), rb.size());
+    for (std::size_t k = 0; k < ra.size(); ++k) expect_same(ra[k], rb[k]);
+  }
+  // A field of the wrong size is not trusted: the stream computes its own.
+  ov::PoseStream fresh(o);
+  fresh.push(frames[0]);
+  ov::FlowField wrong;
+  wrong.flow = cv::Mat(10, 10, CV_32FC2, cv::Scalar::all(0));
+  const ov::PoseFrameResult c = fresh.push(frames[1], wrong, 0.0);
+  EXPECT_EQ(c.flow.flow.size(), frames[1].size());
+  EXPECT_EQ(cv::norm(c.flow.flow, ahead[1].flow, cv::NORM_INF), 0.0);
 }
 
 TEST(PoseStream, FramesThatBreakTheStreamAreInputErrors) {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -318,18 +319,17 @@ struct Detector::Impl {
 
   void aggregate(ClipVerdict& cv) const {
     const auto& ws = cv.windows;
-    // The most abnormal window: highest p_abnormal, or (LLM) the first abnormal one.
-    std::size_t top = 0;
-    bool any_abn = false;
-    for (std::size_t i = 0; i < ws.size(); ++i) {
-      const auto& v = ws[i].verdict;
+    // The most abnormal window: an abnormal one before a normal one, one whose words name its
+    // condition before one the motion alone raised (a reader checks the words against the
+    // footage), then the highest p_abnormal (the LLM: the first).
+    auto rank = [](const Verdict& v) {
       const bool abn = v.label == "abnormal";
-      const auto& t = ws[top].verdict;
-      const double pv = std::isnan(v.p_abnormal) ? (abn ? 1.0 : 0.0) : v.p_abnormal;
-      const double pt = std::isnan(t.p_abnormal) ? (t.label == "abnormal" ? 1.0 : 0.0) : t.p_abnormal;
-      if ((abn && !any_abn) || ((abn == any_abn) && pv > pt)) top = i;
-      any_abn = any_abn || abn;
-    }
+      const double p = std::isnan(v.p_abnormal) ? (abn ? 1.0 : 0.0) : v.p_abnormal;
+      return std::make_tuple(abn, abn && !v.raised_by_motion, p);
+    };
+    std::size_t top = 0;
+    for (std::size_t i = 1; i < ws.size(); ++i)
+      if (rank(ws[i].verdict) > rank(ws[top].verdict)) top = i;
     Verdict v = ws[top].verdict;
     v.explanation.clear();
     cv.verdict = v;

@@ -126,13 +126,16 @@ std::string person_explanation(int id, const std::vector<std::pair<const detect:
       const double a = w->start_s + off, b = w->end_s + off;
       if (!spans.empty() && a <= spans.back().b + 1e-6 && spans.back().condition == w->verdict.condition) {
         spans.back().b = std::max(spans.back().b, b);
-        if (w->verdict.p_abnormal > spans.back().p) {
-          spans.back().p = w->verdict.p_abnormal;
-          spans.back().description = w->description;
-        }
-        if (w->verdict.raised_by_motion && !spans.back().raised_by_motion) {
-          spans.back().raised_by_motion = true;
-          spans.back().evidence = w->verdict.evidence;
+        // The words are cited from a window whose words name the condition, when the span has
+        // one; a span the motion alone raised cites what the motion shows.
+        auto& s = spans.back();
+        const bool better = s.raised_by_motion != w->verdict.raised_by_motion ? !w->verdict.raised_by_motion
+                                                                              : w->verdict.p_abnormal > s.p;
+        if (better) {
+          s.p = w->verdict.p_abnormal;
+          s.description = w->description;
+          s.evidence = w->verdict.evidence;
+          s.raised_by_motion = w->verdict.raised_by_motion;
         }
       } else {
         spans.push_back({a, b, w->verdict.p_abnormal, w->verdict.condition, w->description, w->verdict.evidence,

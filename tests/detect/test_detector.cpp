@@ -380,6 +380,15 @@ TEST(Detector, AFallSeenInTheMotionIsRaisedWhateverTheWords) {
     EXPECT_NE(v.verdict.explanation.find("shows a fall by itself"), std::string::npos) << v.verdict.explanation;
     EXPECT_NE(v.verdict.explanation.find("waves a hand"), std::string::npos) << v.verdict.explanation;
     EXPECT_EQ(d::verdict_json(v)["windows"][0]["raised_by_motion"], true);
+    // When another window's words name the fall, the clip cites those words, not the raise.
+    const auto both = det.judge_descriptions({{t0, t1, "a woman waves a hand"}, {t0, t1, "a person falls"}}, &f);
+    ASSERT_EQ(both.windows.size(), 2u);
+    EXPECT_TRUE(both.windows[0].verdict.raised_by_motion);
+    EXPECT_FALSE(both.windows[1].verdict.raised_by_motion);
+    EXPECT_EQ(both.windows[1].verdict.condition, "falling_down");
+    EXPECT_LT(both.windows[1].verdict.p_abnormal, 0.95);  // cited although less probable than the raise
+    EXPECT_NE(both.verdict.explanation.find("\"a person falls\""), std::string::npos) << both.verdict.explanation;
+    EXPECT_EQ(both.verdict.explanation.find("shows a fall by itself"), std::string::npos) << both.verdict.explanation;
     // The words alone (no kinematic check): an ordinary wave.
     auto words = o;
     words.kinematic_check = false;

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <tuple>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -319,17 +318,26 @@ struct Detector::Impl {
 
   void aggregate(ClipVerdict& cv) const {
     const auto& ws = cv.windows;
-    // The most abnormal window: an abnormal one before a normal one, one whose words name its
-    // condition before one the motion alone raised (a reader checks the words against the
-    // footage), then the highest p_abnormal (the LLM: the first).
+    // The most abnormal window: an abnormal one before a normal one, then the highest
+    // p_abnormal (the LLM: the first). When the motion alone raised it, a window of the same
+    // condition whose words name it is cited instead: a reader checks words against footage.
     auto rank = [](const Verdict& v) {
       const bool abn = v.label == "abnormal";
       const double p = std::isnan(v.p_abnormal) ? (abn ? 1.0 : 0.0) : v.p_abnormal;
-      return std::make_tuple(abn, abn && !v.raised_by_motion, p);
+      return std::make_pair(abn, p);
     };
     std::size_t top = 0;
     for (std::size_t i = 1; i < ws.size(); ++i)
       if (rank(ws[i].verdict) > rank(ws[top].verdict)) top = i;
+    if (ws[top].verdict.raised_by_motion) {
+      std::optional<std::size_t> worded;
+      for (std::size_t i = 0; i < ws.size(); ++i) {
+        const auto& v = ws[i].verdict;
+        if (v.label != "abnormal" || v.raised_by_motion || v.condition != ws[top].verdict.condition) continue;
+        if (!worded || rank(v) > rank(ws[*worded].verdict)) worded = i;
+      }
+      if (worded) top = *worded;
+    }
     Verdict v = ws[top].verdict;
     v.explanation.clear();
     cv.verdict = v;

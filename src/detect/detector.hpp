@@ -36,8 +36,8 @@
 // abnormal when p_abnormal ≥ threshold (from the model's meta.json, tuned
 // on its validation split; DetectorOptions::threshold overrides it). The clip is abnormal when
 // any window is; its p_abnormal and condition are those of the most abnormal window (the
-// highest p_abnormal, a window whose words name the condition before one raised by the
-// motion alone); abnormal_spans are the merged time spans of the abnormal windows.
+// highest p_abnormal; when the motion alone raised it, a window of the same condition whose
+// words name it is cited instead); abnormal_spans are the merged time spans of the abnormal windows.
 // The LLM backend gives no probabilities: confidence is NaN (JSON null) there.
 //
 //   oad2d::detect::DetectorOptions o;          // defaults: models/detector-text, models/m2t, ...

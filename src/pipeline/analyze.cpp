@@ -196,7 +196,7 @@ AnalyzeSummary run_analyze(const AnalyzeOptions& options) {
 
   // ---- decode thread -------------------------------------------------------------------------
   // It also computes each frame's backward optical flow, so that the flow of frame t+1
-  // overlaps the landmark models on frame t (the front end's two big costs, 1 : 4 on a 640×480
+  // overlaps the landmark models on frame t (the front end's two big costs, about 1 : 4 on a 640×480
   // clip with one person).
   struct Decoded {
     vision::Frame frame;
@@ -214,7 +214,7 @@ AnalyzeSummary run_analyze(const AnalyzeOptions& options) {
         Decoded d;
         d.flow = flow_ahead.next(f, d.flow_seconds);
         d.frame = f;
-        if (!queue.push(d)) return;
+        if (!queue.push(std::move(d))) return;
         f = vision::Frame{};  // the queue holds the pixels; decode into a fresh buffer
         ++n;
       }

@@ -247,14 +247,14 @@ EvidenceCheck MotionEvidence::check(const std::string& condition, std::int64_t b
     reach(hand_back_, hand_back_side_, kBackReach, kHeldHold_s, "behind the lower back");
   } else if (condition == "stretch_oneself") {
     const auto [run, start] = longest_run(begin, end, [&](std::int64_t t) { return arms_up_[t] != 0; });
-    c.supported = run >= hold_frames(kBriefHold_s);
-    c.finding = c.supported ? "both arms are raised or spread for " + seconds(run / fps_)
-                            : std::string("the arms are never both raised or spread");
+    c.supported = run >= hold_frames(kHeldHold_s);
+    c.finding = run > 0 ? "both arms are raised or spread for " + seconds(run / fps_) + (c.supported ? "" : " only")
+                        : std::string("the arms are never both raised or spread");
   } else if (condition == "nausea_vomiting") {
     // Only frames whose trunk was seen: a track left on a bush or a rock "bends" at any angle.
     const auto [run, start] =
         longest_run(begin, end, [&](std::int64_t t) { return trunk_seen_[t] && trunk_forward_deg_[t] >= kBendDeg; });
-    c.supported = run >= hold_frames(kBriefHold_s);
+    c.supported = run >= hold_frames(kHeldHold_s);
     double most = -90;
     std::int64_t seen = 0;
     for (std::int64_t t = begin; t < end; ++t)
@@ -264,8 +264,11 @@ EvidenceCheck MotionEvidence::check(const std::string& condition, std::int64_t b
       return c;
     }
     char b[160];
-    std::snprintf(b, sizeof b, c.supported ? "the trunk bends forward (up to %.0f°) for %s" : "the trunk never bends forward (at most %.0f°)%s",
-                  most, c.supported ? seconds(run / fps_).c_str() : "");
+    if (run > 0)
+      std::snprintf(b, sizeof b, "the trunk bends forward (up to %.0f°) for %s%s", most, seconds(run / fps_).c_str(),
+                    c.supported ? "" : " only");
+    else
+      std::snprintf(b, sizeof b, "the trunk never bends forward (at most %.0f°)", most);
     c.finding = b;
   } else if (condition == "falling_down") {
     c.supported = false;

@@ -20,8 +20,9 @@
 //   chest_pain        a wrist within 0.30 m of spine3 for ≥ 1.5 s
 //   back_pain         a wrist within 0.30 m of spine1 and ≥ 5 cm behind it for ≥ 1.5 s
 //   stretch_oneself   both wrists above the head, or both ≥ 0.55 m out to the side of spine3,
-//                     for ≥ 0.5 s
-//   nausea_vomiting   the trunk bent ≥ 25° forward for ≥ 0.5 s, the trunk seen
+//                     for ≥ 1.5 s (a held pose: sitting down or reaching up passes through it)
+//   nausea_vomiting   the trunk bent ≥ 25° forward for ≥ 1.5 s, the trunk seen (sitting down and
+//                     standing up lean as far, for 0.75–1.4 s)
 //   falling_down      a frame of the window where the body is down (pelvis < 0.35 m above the
 //                     lowest foot joint, or trunk tilted > 55° with the pelvis < 0.55 m up)
 //                     with an upright frame (pelvis > 0.65 m up, trunk < 35° from vertical)

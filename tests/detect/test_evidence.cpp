@@ -67,7 +67,10 @@ TEST(KinematicEvidence, OrdinaryLookalikesLackTheSignature) {
                         {ActionId::Walk, "falling_down"}, {ActionId::SitDown, "falling_down"},
                         {ActionId::PickUp, "back_pain"},  {ActionId::Walk, "stretch_oneself"},
                         {ActionId::LookAround, "neck_pain"}, {ActionId::TurnAround, "staggering"},
-                        {ActionId::Clap, "chest_pain"}};
+                        {ActionId::Clap, "chest_pain"},
+                        // Sitting down and standing up lean the trunk forward as far as a
+                        // vomiting bend (63° on a real sofa clip), but for 0.75–1.4 s, not 1.5 s.
+                        {ActionId::SitDown, "nausea_vomiting"}, {ActionId::StandUp, "nausea_vomiting"}};
   for (const auto& c : cases) EXPECT_LE(supported_fraction(c.action, c.condition), 0.1) << c.condition;
 }
 

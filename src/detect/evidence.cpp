@@ -26,7 +26,7 @@ constexpr double kHeadReach = 0.35, kNeckReach = 0.25, kChestReach = 0.30, kBack
 constexpr double kArmsOut = 0.55;
 constexpr double kBriefHold_s = 0.5, kHeldHold_s = 1.5;
 constexpr double kBendDeg = 25;
-constexpr double kDownPelvis = 0.35, kDownTiltDeg = 55, kDownTiltPelvis = 0.55;
+constexpr double kDownPelvis = 0.35, kDownTiltDeg = 55, kDownTiltPelvis = 0.55, kDownTiltStandingFraction = 0.6;
 constexpr double kUprightPelvis = 0.65, kUprightTiltDeg = 35, kFallLookback_s = 3.0;
 constexpr double kSeenFallDescent_s = 0.5, kLowPelvis = 0.5, kSeenFallLow_s = 1.0;
 constexpr double kMovingSpeed = 0.15, kSwayDeg = 3.75, kTrend_s = 1.0;
@@ -137,6 +137,16 @@ MotionEvidence::MotionEvidence(const Motion& m) {
     pelvis_x_[t] = pelvis.x();
     pelvis_z_[t] = pelvis.z();
   }
+  // The person's own standing pelvis height: the median over seen upright-trunk frames. Lifted
+  // skeletons differ in scale and in how they fold the legs of a lying body (on UP-Fall's high
+  // view the feet stay 0.75 m under a horizontal trunk, against 1.3 m standing).
+  std::vector<double> standing;
+  for (std::int64_t t = 0; t < T; ++t)
+    if (trunk_seen_[t] && trunk_tilt_deg_[t] < kUprightTiltDeg) standing.push_back(pelvis_height_[t]);
+  if (static_cast<double>(standing.size()) >= 0.5 * fps_) {  // at least 0.5 s of it
+    std::nth_element(standing.begin(), standing.begin() + standing.size() / 2, standing.end());
+    tilted_down_pelvis_ = std::max(kDownTiltPelvis, kDownTiltStandingFraction * standing[standing.size() / 2]);
+  }
 }
 
 std::optional<double> MotionEvidence::trunk_sway_deg(std::int64_t begin, std::int64_t end) const {
@@ -178,7 +188,7 @@ bool MotionEvidence::down(std::int64_t t) const {
   // Only frames whose trunk was seen: a track that slid onto a bush or a post gives a "body"
   // lying at any angle.
   if (!trunk_seen_[t]) return false;
-  return pelvis_height_[t] < kDownPelvis || (trunk_tilt_deg_[t] > kDownTiltDeg && pelvis_height_[t] < kDownTiltPelvis);
+  return pelvis_height_[t] < kDownPelvis || (trunk_tilt_deg_[t] > kDownTiltDeg && pelvis_height_[t] < tilted_down_pelvis_);
 }
 
 bool MotionEvidence::upright(std::int64_t t) const {

@@ -24,7 +24,8 @@
 //   nausea_vomiting   the trunk bent ≥ 25° forward for ≥ 1.5 s, the trunk seen (sitting down and
 //                     standing up lean as far, for 0.75–1.4 s)
 //   falling_down      a frame of the window where the body is down (pelvis < 0.35 m above the
-//                     lowest foot joint, or trunk tilted > 55° with the pelvis < 0.55 m up)
+//                     lowest foot joint, or trunk tilted > 55° with the pelvis < 0.55 m up, or
+//                     below 0.6 × the person's standing pelvis height where that is higher)
 //                     with an upright frame (pelvis > 0.65 m up, trunk < 35° from vertical)
 //                     at most 3 s before it — a person found lying is not a fall seen
 //   staggering        moving (median pelvis speed ≥ 0.15 m/s) with a swaying trunk: the robust
@@ -107,6 +108,9 @@ class MotionEvidence {
   std::vector<char> arms_up_;
   std::vector<double> trunk_forward_deg_, trunk_tilt_deg_, trunk_roll_deg_;
   std::vector<double> pelvis_height_;  // above the lowest foot joint, metres
+  // A tilted trunk is down below this pelvis height: 0.55 m, or 0.6 × the person's standing
+  // pelvis height when the motion shows ≥ 0.5 s of it and that is higher.
+  double tilted_down_pelvis_ = 0.55;
   std::vector<double> pelvis_x_, pelvis_z_;
   std::vector<char> feet_seen_, trunk_seen_;  // all 1 when the motion has no confidences
 };

@@ -243,14 +243,18 @@ TEST(KinematicEvidence, StaggeringNeedsTheFeetInView) {
   FAIL() << "no generated stagger showed its signature";
 }
 
-// Leans the upper body (spine3 and above) of frame t sideways by `degrees` about the pelvis,
-// towards the right hip.
-void lean_sideways(Motion& m, std::int64_t t, double degrees) {
+// Leans the upper body (spine3 and above) of frame t by `degrees` about the pelvis: sideways
+// towards the right hip, or (forward = true) in the body's front-back plane.
+void lean_upper_body(Motion& m, std::int64_t t, double degrees, bool forward = false) {
   const float* l = m.joint(t, 1);
   const float* r = m.joint(t, 2);
   double ax = r[0] - l[0], az = r[2] - l[2];
   const double n = std::hypot(ax, az);
   ax /= n, az /= n;
+  if (forward) {
+    const double across_x = ax;
+    ax = az, az = -across_x;  // up × across
+  }
   const float* p = m.joint(t, 0);
   const float px = p[0], py = p[1], pz = p[2];
   const double a = degrees * 3.14159265358979 / 180;
@@ -262,6 +266,42 @@ void lean_sideways(Motion& m, std::int64_t t, double degrees) {
     q[2] = static_cast<float>(q[2] + (side2 - side) * az);
     q[1] = static_cast<float>(py + up2);
   }
+}
+
+TEST(KinematicEvidence, DownIsAlsoRelativeToThePersonsOwnStandingHeight) {
+  // A lifted skeleton 1.4× the generator's size (1.22 m standing pelvis height; UP-Fall's high
+  // view: 1.3 m) that ends with the trunk past horizontal but the legs still 0.70 m under the
+  // pelvis (UP-Fall: 0.75 m).
+  Motion big = standing(120);
+  for (float& x : big.positions) x *= 1.4f;
+  float lowest0 = 1e9f;
+  for (int j : {7, 8, 10, 11}) lowest0 = std::min(lowest0, big.joint(0, j)[1]);
+  const double stand = big.joint(0, 0)[1] - lowest0;
+  ASSERT_GT(stand, 1.0);
+  auto lie_with_legs_under = [&](Motion& m, double pelvis_height) {
+    for (std::int64_t t = 40; t < m.frames(); ++t) {
+      const float drop = static_cast<float>(stand - pelvis_height);
+      for (int j = 0; j < 22; ++j)
+        if (j != 4 && j != 5 && j != 7 && j != 8 && j != 10 && j != 11) m.joint(t, j)[1] -= drop;  // not the legs
+      lean_upper_body(m, t, 100, true);
+    }
+  };
+  Motion lying = big;
+  lie_with_legs_under(lying, 0.70);
+  const auto k = MotionEvidence(lying).check("falling_down", 20, 100);
+  EXPECT_TRUE(k.supported) << k.finding;  // 0.70 < 0.6 × 1.22 m; the fixed 0.55 m alone missed it
+  // Bent over at the hips with the pelvis at standing height (a pick-up): not down.
+  Motion bent = big;
+  lie_with_legs_under(bent, stand);
+  EXPECT_FALSE(MotionEvidence(bent).check("falling_down", 20, 100).supported);
+  // A body of the generator's own size keeps the 0.55 m limit: the same lying pose scaled back
+  // (pelvis 0.54 m, standing 0.93 m) is down, and at 0.6 m it is not.
+  Motion small = standing(120);
+  float lowest1 = 1e9f;
+  for (int j : {7, 8, 10, 11}) lowest1 = std::min(lowest1, small.joint(0, j)[1]);
+  const double stand_small = small.joint(0, 0)[1] - lowest1;
+  ASSERT_LT(stand_small, 1.0);
+  EXPECT_LT(0.6 * stand_small, 0.58);
 }
 
 TEST(KinematicEvidence, StaggeringNeedsASustainedSwayNotAGlitch) {
@@ -276,11 +316,11 @@ TEST(KinematicEvidence, StaggeringNeedsASustainedSwayNotAGlitch) {
   EXPECT_FALSE(plain.supported) << plain.finding;
   EXPECT_NE(plain.finding.find("moving"), std::string::npos) << plain.finding;
   Motion glitch = walk;
-  for (std::int64_t t = 30; t < 33; ++t) lean_sideways(glitch, t, 35);
+  for (std::int64_t t = 30; t < 33; ++t) lean_upper_body(glitch, t, 35);
   const auto g = MotionEvidence(glitch).check("staggering", 0, T);
   EXPECT_FALSE(g.supported) << g.finding;
   Motion sway = walk;
-  for (std::int64_t t = 0; t < T; ++t) lean_sideways(sway, t, 8 * std::sin(2 * 3.14159265358979 * 0.5 * t / 20.0));
+  for (std::int64_t t = 0; t < T; ++t) lean_upper_body(sway, t, 8 * std::sin(2 * 3.14159265358979 * 0.5 * t / 20.0));
   const auto s = MotionEvidence(sway).check("staggering", 0, T);
   EXPECT_TRUE(s.supported) << s.finding;
   // Only frames whose trunk was seen count: the same sway on a track whose trunk was bridged

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 #include <optional>
+#include <utility>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -53,6 +54,12 @@ std::string seconds(double s) {
 // Zero-phase Gaussian smoothing, renormalised at the ends.
 std::vector<double> smooth(const std::vector<double>& x, double sigma) {
   return motion::hml3d::gaussian_filter1d_renormalized(x, static_cast<std::int64_t>(x.size()), 1, sigma);
+}
+
+// The element at size/2 of the sorted values (the upper median for an even count); v non-empty.
+double upper_median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
 }
 
 // Longest run of frames in [a, b) where pred holds, and the frame it starts at.
@@ -144,8 +151,7 @@ MotionEvidence::MotionEvidence(const Motion& m) {
   for (std::int64_t t = 0; t < T; ++t)
     if (trunk_seen_[t] && trunk_tilt_deg_[t] < kUprightTiltDeg) standing.push_back(pelvis_height_[t]);
   if (static_cast<double>(standing.size()) >= 0.5 * fps_) {  // at least 0.5 s of it
-    std::nth_element(standing.begin(), standing.begin() + standing.size() / 2, standing.end());
-    tilted_down_pelvis_ = std::max(kDownTiltPelvis, kDownTiltStandingFraction * standing[standing.size() / 2]);
+    tilted_down_pelvis_ = std::max(kDownTiltPelvis, kDownTiltStandingFraction * upper_median(std::move(standing)));
   }
 }
 
@@ -173,13 +179,9 @@ std::optional<double> MotionEvidence::trunk_sway_deg(std::int64_t begin, std::in
   // sway keeps it high (a sine of amplitude A gives 1.05 A, its standard deviation 0.71 A),
   // while a few glitch frames (a pose latching onto a passer-by) that would inflate a standard
   // deviation leave it alone.
-  auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
-  const double centre = median(detrended);
+  const double centre = upper_median(detrended);
   for (double& d : detrended) d = std::abs(d - centre);
-  return 1.4826 * median(detrended);
+  return 1.4826 * upper_median(std::move(detrended));
 }
 
 std::int64_t MotionEvidence::hold_frames(double s) const { return static_cast<std::int64_t>(std::ceil(s * fps_ - 1e-9)); }
@@ -326,8 +328,7 @@ EvidenceCheck MotionEvidence::check(const std::string& condition, std::int64_t b
     const auto sz = smooth(std::vector<double>(pelvis_z_.begin() + begin, pelvis_z_.begin() + end), sigma);
     std::vector<double> speed;
     for (std::size_t t = 1; t < sx.size(); ++t) speed.push_back(std::hypot(sx[t] - sx[t - 1], sz[t] - sz[t - 1]) * fps_);
-    std::nth_element(speed.begin(), speed.begin() + speed.size() / 2, speed.end());
-    const double median_speed = speed[speed.size() / 2];
+    const double median_speed = upper_median(std::move(speed));
     const auto sway = trunk_sway_deg(begin, end);
     if (!sway) {
       c.supported = false;

@@ -110,6 +110,44 @@ void BM_PoseLandmark(benchmark::State& state) {
 }
 BENCHMARK(BM_PoseLandmark)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The full model on N people of one frame: N single runs (args N, 0) against one batch of N
+// (args N, 1), at the threads of args[2]. Counters: people/s, and ms_per_extra_person = what
+// each person after the first adds, (T(N) − T(1)) / (N − 1), against the first's T(1).
+void BM_PoseLandmarkPeople(benchmark::State& state) {
+  if (!models_present(state)) return;
+  const int people = static_cast<int>(state.range(0));
+  const bool batched = state.range(1) != 0;
+  ov::PoseLandmarkModel model{ov::PoseLandmarkModelOptions{}};
+  oad2d::nn::configure_torch_threads(static_cast<int>(state.range(2)));
+  cv::Mat img(480, 640, CV_8UC3);
+  cv::randu(img, 0, 255);
+  std::vector<ov::Roi> rois;
+  for (int k = 0; k < people; ++k) {
+    ov::Roi roi;
+    roi.x_center = 0.2f + 0.6f * float(k) / float(std::max(1, people - 1));
+    roi.y_center = 0.5f;
+    roi.width = 160.0f / 640;
+    roi.height = 160.0f / 480;
+    rois.push_back(roi);
+  }
+  auto run_all = [&] {
+    if (batched) return model.run_batch(img, rois);
+    std::vector<ov::PoseLandmarks> out;
+    for (const auto& r : rois) out.push_back(model.run(img, r));
+    return out;
+  };
+  run_all();  // warm-up
+  for (auto _ : state) benchmark::DoNotOptimize(run_all());
+  state.SetLabel(batched ? "one batch" : "one run each");
+  state.SetItemsProcessed(state.iterations() * people);
+  state.counters["load1"] = load1();
+  state.counters["threads"] = oad2d::nn::torch_threads();
+}
+BENCHMARK(BM_PoseLandmarkPeople)
+    ->ArgsProduct({{1, 2, 3, 4, 8}, {0, 1}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 void BM_PoseDetector(benchmark::State& state) {
   if (!models_present(state)) return;
   ov::PoseDetector det;

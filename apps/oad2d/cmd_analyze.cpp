@@ -19,7 +19,7 @@ struct AnalyzeArgs {
   std::string input, out, model = "full", flow = "dis", proposals = "auto";
   std::string backend = "text", fallback, trajectory_model, llm_url, llm_model, llm_cache;
   long long max_frames = -1;
-  int stride = 1, max_people = 10, threads = -1, max_side = 0;
+  int stride = 1, max_people = 10, max_side = 0;
   double fps = 30.0, window = 4.0, stride_s = 2.0, close_after = 2.0, threshold = -1;
   bool no_cues = false, no_report = false, no_occlusion = false, no_kinematic_check = false;
 };
@@ -38,7 +38,6 @@ void run_analyze_command(const AnalyzeArgs& a, const std::string& command_line) 
   o.pose.reader.max_side = a.max_side;
   o.pose.tracker.max_people = a.max_people;
   o.pose.tracker.complete_occlusions = !a.no_occlusion;
-  o.pose.threads = a.threads < 0 ? oad2d::pipeline::default_analyze_threads() : a.threads;
   o.detector.backend = a.backend;
   o.detector.fallback = a.fallback;
   o.detector.window_s = a.window;
@@ -100,8 +99,6 @@ void add_analyze(CLI::App& app) {
   cmd->add_option("--max-people", a->max_people, "People tracked at once")->capture_default_str();
   cmd->add_flag("--no-occlusion", a->no_occlusion, "No optical-flow completion of occluded joints");
   cmd->add_flag("--no-report", a->no_report, "Do not write report.html");
-  cmd->add_option("--threads", a->threads,
-                  "Threads for the networks (default: all cores but one, left to decoding and optical flow; 0: all cores)");
   cmd->callback([a] { run_analyze_command(*a, oad2d::cli::typed_command_line()); });
 }
 

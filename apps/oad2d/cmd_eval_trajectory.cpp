@@ -28,7 +28,6 @@ namespace tr = oad2d::trajectory;
 struct Opts {
   std::string data, model = "models/trajectory", out, update_meta;
   tr::TrajectoryEvalOptions eval;
-  int threads = 0;
 };
 
 void add_eval_trajectory(CLI::App& app) {
@@ -50,9 +49,7 @@ void add_eval_trajectory(CLI::App& app) {
   cmd->add_option("--out", o->out, "Also write the JSON here");
   cmd->add_option("--update-meta", o->update_meta,
                   "Store the result as metrics.KEY in MODEL_DIR/meta.json (weights untouched)");
-  cmd->add_option("--threads", o->threads, "Torch threads (0 = all cores)")->capture_default_str();
   cmd->callback([o] {
-    if (o->threads > 0) oad2d::nn::configure_torch_threads(o->threads);
     const tr::TrajectoryModel model = tr::TrajectoryModel::load(o->model);
     nlohmann::json j = tr::evaluate_trajectory(model, o->data, o->eval);
     j["model"] = o->model;

@@ -19,7 +19,7 @@ struct PoseArgs {
   std::string input, out, model = "full", flow = "dis", proposals = "auto";
   std::string detector_model, landmark_model;
   long long max_frames = -1;
-  int stride = 1, png_every = 30, max_people = 10, detect_interval = 5, threads = 0;
+  int stride = 1, png_every = 30, max_people = 10, detect_interval = 5, lost_detect_interval = 1;
   int overlay_max_width = 1280, max_side = 0;
   double fps = 30.0;
   float min_score = 0.5f;
@@ -47,18 +47,18 @@ void run_pose(const PoseArgs& a) {
   o.overlay_max_width = a.overlay_max_width;
   o.tracker.max_people = a.max_people;
   o.tracker.detect_interval = a.detect_interval;
+  o.tracker.lost_detect_interval = a.lost_detect_interval;
   o.tracker.smooth = !a.no_smooth;
   o.tracker.complete_occlusions = !a.no_occlusion;
-  o.threads = a.threads;
   const ov::PoseVideoSummary s = ov::run_pose_video(o);
   if (s.records == 0)
     spdlog::warn("pose: no person found in {} ({} frames); outputs written empty", a.input, s.frames);
   spdlog::info("pose: {} frames, {} people, {} poses ({} carried by flow, {} inferred joints) in "
                "{:.1f} s ({:.1f} frames/s; models {:.1f} s, flow {:.1f} s; {} detector and {} "
-               "landmark runs, {} threads{}) → {}",
+               "landmark runs in {} calls, {} threads{}) → {}",
                s.frames, s.people, s.records, s.propagated_poses, s.inferred_joints, s.seconds,
                s.fps, s.model_seconds, s.flow_seconds, s.tracker.detector_runs,
-               s.tracker.landmark_runs, s.threads, s.proposals ? ", motion proposals on" : "",
+               s.tracker.landmark_runs, s.tracker.landmark_batches, s.threads, s.proposals ? ", motion proposals on" : "",
                a.out);
 }
 
@@ -91,12 +91,14 @@ void add_pose(CLI::App& app) {
                   "Detector score threshold (the landmark model's pose flag checks again)")
       ->capture_default_str();
   cmd->add_option("--max-people", a->max_people, "People tracked at once")->capture_default_str();
+  cmd->add_option("--lost-detect-interval", a->lost_detect_interval,
+                  "Frames between detector runs while a track stays lost (1: every frame)")
+      ->capture_default_str();
   cmd->add_option("--detect-interval", a->detect_interval,
                   "Frames between detector runs while every person is tracked")
       ->capture_default_str();
   cmd->add_flag("--no-smooth", a->no_smooth, "No one-euro smoothing of the landmarks");
   cmd->add_flag("--no-occlusion", a->no_occlusion, "No optical-flow completion of occluded joints");
-  cmd->add_option("--threads", a->threads, "Threads for the networks (0: all cores)");
   cmd->callback([a] { run_pose(*a); });
 }
 

@@ -1,6 +1,6 @@
 // oad2d train-detector --data CORPUS [--text-out DIR] [--visual-out DIR]
 //                      [--descriptions generated|reference|mixed] [--m2t DIR] [--vqvae DIR]
-//                      [--window S] [--stride S] [--epochs N] [--seed S] [--threads T]
+//                      [--window S] [--stride S] [--epochs N] [--seed S]
 //
 // Trains the embedded detectors on a synthetic corpus (`oad2d synth-motion`): the text
 // classifier (TF-IDF + logistic regression over the M2T model's descriptions of each window)
@@ -23,7 +23,6 @@ namespace {
 
 struct TrainDetectorOptions {
   oad2d::detect::TrainDetectorTask task;
-  int threads = 0;
 };
 
 void run(TrainDetectorOptions& o) {
@@ -32,7 +31,6 @@ void run(TrainDetectorOptions& o) {
     t.text_out = "models/detector-text";
     t.visual_out = "models/detector-visual";
   }
-  if (o.threads > 0) oad2d::nn::configure_torch_threads(o.threads);
   t.command_line = oad2d::cli::typed_command_line();
   t.progress = true;  // drawn only on a TTY or with --progress
   const auto r = oad2d::detect::train_detector(t);
@@ -66,7 +64,6 @@ void add(CLI::App& app) {
   cmd->add_option("--seed", t.seed, "Seed (few-shot pool; the visual classifier's seed too)")->capture_default_str();
   cmd->add_option("--idle-clips", t.idle_clips, "Synthesised 'stand' clips added to training (0 = none)")->capture_default_str();
   cmd->add_option("--max-clips", t.max_clips, "Use at most N clips per split (0 = all)")->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Torch threads (0 = all cores)")->capture_default_str();
   cmd->callback([o] {
     o->task.visual.seed = o->task.seed;
     run(*o);

@@ -37,7 +37,6 @@ using Apply = std::function<void(lang::M2TConfig&, lang::M2TTrainConfig&)>;
 struct TrainM2TOptions {
   lang::M2TTrainTask task;
   std::string preset = "paper";
-  int threads = 0;
   std::vector<Apply> overrides;  // one per flag given, applied over the preset
 };
 
@@ -59,7 +58,6 @@ void add_override(CLI::App* cmd, TrainM2TOptions& o, const std::string& name, co
 void run_train_m2t(TrainM2TOptions& o) {
   lang::apply_m2t_preset(o.preset, o.task.model, o.task.train);
   for (const auto& apply : o.overrides) apply(o.task.model, o.task.train);
-  if (o.threads > 0) oad2d::nn::configure_torch_threads(o.threads);
   o.task.command_line = oad2d::cli::typed_command_line();
   const auto r = lang::train_m2t(o.task);
   const nlohmann::json out = {{"out", o.task.out_dir},
@@ -81,7 +79,6 @@ void add_train_m2t(CLI::App& app) {
       ->required();
   cmd->add_option("--preset", o->preset, "Defaults: 'paper' (TM2T: 4+4 layers, d_model 512) or 'cpu'")
       ->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Torch threads (0 = all cores)")->capture_default_str();
   cmd->add_flag("--resume", t.resume, "Continue from MODEL_DIR/checkpoint.pt when present (same config)");
   cmd->add_flag("--keep-checkpoint", t.keep_checkpoint, "Keep checkpoint.pt after the last epoch");
   cmd->add_option("--checkpoint-steps", t.checkpoint_every_steps, "Also checkpoint every N steps (0 = off)")

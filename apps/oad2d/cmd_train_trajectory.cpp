@@ -1,5 +1,5 @@
 // oad2d train-trajectory --data DIR --out MODEL_DIR [--epochs N] [--batch B] [--window W]
-//                        [--lr LR] [--kl-weight K] [--seed S] [--threads T] [--max-clips N]
+//                        [--lr LR] [--kl-weight K] [--seed S] [--max-clips N]
 //                        [--resume] [--keep-checkpoint] [--checkpoint-seconds S]
 //
 // Trains the GLAMR-style trajectory CVAE (src/trajectory/trajectory.hpp) on a HumanML3D-layout
@@ -30,7 +30,6 @@ namespace tr = oad2d::trajectory;
 
 struct Opts {
   tr::TrajectoryTrainOptions run;
-  int threads = 0;
 };
 
 void add_train_trajectory(CLI::App& app) {
@@ -54,13 +53,11 @@ void add_train_trajectory(CLI::App& app) {
   cmd->add_option("--max-clips", r.max_clips, "Use only the first N training clips (0 = all)")->capture_default_str();
   cmd->add_option("--hidden", r.model.context_hidden, "Context BiGRU hidden size per direction")->capture_default_str();
   cmd->add_option("--latent", r.model.latent, "Latent size")->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Torch threads (0 = all cores)")->capture_default_str();
   cmd->add_flag("--resume", r.resume, "Continue from MODEL_DIR/checkpoint.pt when present (same config)");
   cmd->add_flag("--keep-checkpoint", r.keep_checkpoint, "Keep checkpoint.pt after the last epoch");
   cmd->add_option("--checkpoint-seconds", r.checkpoint_every_seconds, "Checkpoint at least this often (0 = epoch ends)")
       ->capture_default_str();
   cmd->callback([o] {
-    if (o->threads > 0) oad2d::nn::configure_torch_threads(o->threads);
     o->run.command_line = oad2d::cli::typed_command_line();
     const tr::TrajectoryTrainResult res = tr::train_trajectory(o->run);
     const nlohmann::json out = {{"out", o->run.out_dir},

@@ -1,5 +1,5 @@
 // oad2d train-vqvae --data DIR --out MODEL_DIR [--preset paper|cpu] [--epochs N] [--batch B]
-//                   [--codebook K] [--window W] [--lr LR] [--seed S] [--threads T] [--resume]
+//                   [--codebook K] [--window W] [--lr LR] [--seed S] [--resume]
 //                   [... model / loss / schedule flags, see --help]
 //
 // Trains the VQ-VAE motion tokenizer on a HumanML3D-layout folder (real HumanML3D or
@@ -35,7 +35,6 @@ using Apply = std::function<void(tk::VqVaeConfig&, tk::VqTrainConfig&)>;
 struct TrainVqOptions {
   tk::VqTrainOptions run;
   std::string preset = "paper";
-  int threads = 0;
   std::vector<Apply> overrides;  // one per flag given, applied over the preset
 };
 
@@ -58,7 +57,6 @@ void add_override(CLI::App* cmd, TrainVqOptions& o, const std::string& name, con
 void run_train_vqvae(TrainVqOptions& o) {
   tk::apply_preset(o.preset, o.run.model, o.run.train);
   for (const auto& apply : o.overrides) apply(o.run.model, o.run.train);
-  if (o.threads > 0) oad2d::nn::configure_torch_threads(o.threads);
   o.run.command_line = oad2d::cli::typed_command_line();
   o.run.progress = true;
   const tk::VqTrainResult r = tk::train_vqvae(o.run);
@@ -78,7 +76,6 @@ void add_train_vqvae(CLI::App& app) {
   cmd->add_option("--out", o->run.out_dir, "Model folder to write (model.pt, meta.json, train_log.json)")->required();
   cmd->add_option("--preset", o->preset, "Defaults: 'paper' (K=1024, width 512, 300 epochs, GAN at 100) or 'cpu'")
       ->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Torch threads (0 = all cores)")->capture_default_str();
   cmd->add_flag("--resume", o->run.resume, "Continue from MODEL_DIR/checkpoint.pt when present (same config)");
   cmd->add_flag("--keep-checkpoint", o->run.keep_checkpoint, "Keep checkpoint.pt after the last epoch");
   cmd->add_option("--checkpoint-steps", o->run.checkpoint_every_steps, "Also checkpoint every N steps (0 = off)")

@@ -17,6 +17,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "oad2d/core/thread_policy.hpp"
+
 namespace oad2d::cli {
 
 using AddCommand = std::function<void(CLI::App&)>;
@@ -45,3 +47,19 @@ std::string typed_command_line();
 
 #define OAD2D_REGISTER_COMMAND(key, fn) \
   static ::oad2d::cli::CommandRegistrar oad2d_command_registrar_##key(#key, fn);
+
+namespace oad2d::cli {
+
+// The workload of the subcommand chosen on `app` (thread_policy.hpp): training, corpus
+// evaluation and corpus synthesis (train-*, eval-*, synth-motion) are Bulk, the rest Streaming.
+Workload command_workload(const CLI::App& app);
+
+// With more than one network thread, libgomp's workers should sleep between parallel regions
+// instead of spinning (a spinning worker steals the core of whatever else runs there). libgomp
+// reads OMP_WAIT_POLICY only when it loads, before main(): so when it is unset this sets it to
+// passive and re-executes the program with the same arguments (≈ 0.5 s, once, for bulk
+// commands only). A caller's own OMP_WAIT_POLICY is kept. Returns only when no re-execution
+// was needed or it failed.
+void wait_passively_if_threaded(const ThreadPolicy& policy, char** argv);
+
+}  // namespace oad2d::cli

@@ -1,12 +1,14 @@
 // oad2d command-line entry point: global flags, subcommand registry, error → exit-code mapping.
 #include <exception>
 #include <iostream>
+#include <optional>
 
 #include <spdlog/spdlog.h>
 
 #include "commands.hpp"
 #include "oad2d/core/error.hpp"
 #include "oad2d/core/logging.hpp"
+#include "oad2d/core/thread_policy.hpp"
 #include "oad2d/nn/runtime.hpp"
 #include "oad2d/core/version.hpp"
 
@@ -17,15 +19,22 @@ int main(int argc, char** argv) {
   app.fallthrough();  // global flags may follow the subcommand name
 
   bool quiet = false, verbose = false, progress = false;
+  std::optional<int> threads;
   app.add_flag("-q,--quiet", quiet, "Only print errors; no progress bars");
   app.add_flag("-v,--verbose", verbose, "Debug logging");
   app.add_flag("--progress", progress, "Draw progress bars even when stderr is not a terminal");
+  app.add_option("--threads", threads,
+                 "Threads to use (0: every core; default OAD2D_THREADS, else every core). Streaming "
+                 "commands (pose, analyze, describe, ...) run each network on one thread and share "
+                 "work between threads; training and evaluation run networks on all (docs/speed.md)");
   app.parse_complete_callback([&] {
     oad2d::configure_logging(quiet     ? oad2d::Verbosity::Quiet
                              : verbose ? oad2d::Verbosity::Verbose
                                        : oad2d::Verbosity::Normal);
-    // LibTorch defaults to one thread here; every command gets the core count.
-    oad2d::nn::configure_torch_threads();
+    const oad2d::ThreadPolicy policy = oad2d::thread_policy(threads, oad2d::cli::command_workload(app));
+    oad2d::cli::wait_passively_if_threaded(policy, argv);  // may re-execute this program
+    oad2d::nn::apply_thread_policy(policy);
+    spdlog::debug("threads: {} ({}), {} intra-op per network", policy.threads, policy.source, policy.intra_op);
     if (quiet) oad2d::set_progress_enabled(false);
     else if (progress) oad2d::set_progress_enabled(true);
   });

@@ -309,7 +309,6 @@ void write_documents(const AnalyzeResult& result, const nlohmann::ordered_json& 
 
 }  // namespace
 
-int default_analyze_threads() { return std::max(1, hardware_threads() - 1); }
 
 namespace {
 

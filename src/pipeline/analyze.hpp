@@ -94,12 +94,6 @@ struct AnalyzeSummary {
 
 AnalyzeSummary run_analyze(const AnalyzeOptions& options);
 
-// The network threads `oad2d analyze` uses when --threads is not given: all cores but one,
-// which is left to the decoding thread and its optical flow (at least 1). Measured on 2 cores
-// (docs/analyze.md, "Speed and memory"): 1 network thread + the flow ahead runs 1.1–1.6×
-// faster than 2 threads, which contend with the flow and with the back end's M2T.
-int default_analyze_threads();
-
 // The scene's message: nobody found / nobody judged (and why) / how many judged.
 std::string scene_message(const std::vector<PersonResult>& people, double min_person_s);
 

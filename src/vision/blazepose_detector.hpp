@@ -120,6 +120,7 @@ struct PoseDetectorOptions {
   float min_score = 0.5f;          // the package's min_score_thresh
   float nms_threshold = 0.3f;
   int max_detections = -1;         // MediaPipe keeps only the first; we keep all people
+  int workers = 1;                 // threads detect_with_regions shares its looks among
 };
 
 class PoseDetector {
@@ -134,12 +135,17 @@ class PoseDetector {
   // Detections inside `region` of the image (clipped to it), normalised to the whole image.
   // Used to look at small people: the region is letterboxed to 224×224 on its own.
   std::vector<Detection> detect_in_region(const cv::Mat& bgr, cv::Rect region) const;
+  // detect(bgr) followed by detect_in_region(bgr, r) for every r, concatenated in that order,
+  // the looks shared among `workers` threads (each with its own copy of the network).
+  // Not safe to call from two threads at once.
+  std::vector<Detection> detect_with_regions(const cv::Mat& bgr, const std::vector<cv::Rect>& regions) const;
 
   const PoseDetectorOptions& options() const { return options_; }
   const std::string& model_path() const { return model_path_; }
 
  private:
-  std::vector<Detection> run(const cv::Mat& bgr_region) const;
+  std::vector<Detection> run(const cv::Mat& bgr_region, int worker) const;
+  std::vector<Detection> region_detections(const cv::Mat& bgr, cv::Rect region, int worker) const;
 
   PoseDetectorOptions options_;
   std::string model_path_;

@@ -1,8 +1,10 @@
 // PoseDetector: pose_detection.tflite on our TfliteExecutor, with MediaPipe's pre- and
 // post-processing (blazepose_detector.hpp).
+#include <algorithm>
 #include <cstring>
 
 #include "oad2d/core/error.hpp"
+#include "oad2d/core/task_pool.hpp"
 #include "oad2d/vision/blazepose_detector.hpp"
 #include "oad2d/vision/image_ops.hpp"
 #include "oad2d/vision/model_paths.hpp"
@@ -25,7 +27,10 @@ int find_output(const std::vector<TfliteTensorInfo>& outs, std::int64_t boxes, s
 }  // namespace
 
 struct PoseDetector::Impl {
-  std::unique_ptr<TfliteExecutor> exec;
+  std::unique_ptr<TfliteExecutor> exec;               // worker 0's
+  std::vector<std::unique_ptr<TfliteExecutor>> more;  // workers 1..
+  std::unique_ptr<TaskPool> pool;
+  TfliteExecutor& executor(int worker) { return worker == 0 ? *exec : *more[std::size_t(worker - 1)]; }
   int boxes_output = -1, scores_output = -1;
   DetectionDecodeOptions decode;
 };
@@ -37,6 +42,9 @@ PoseDetector::PoseDetector(const PoseDetectorOptions& options)
   const TfliteModel model =
       options.model_path.empty() ? load_pose_detector_model() : load_tflite_file(model_path_);
   impl_->exec = std::make_unique<TfliteExecutor>(model);
+  const int workers = std::max(1, options.workers);
+  for (int w = 1; w < workers; ++w) impl_->more.push_back(std::make_unique<TfliteExecutor>(model));
+  impl_->pool = std::make_unique<TaskPool>(workers);
   const auto& ins = impl_->exec->inputs();
   if (ins.size() != 1 || ins[0].shape != std::vector<std::int64_t>{1, kInputSize, kInputSize, 3})
     throw InputError(model_path_, "not a BlazePose detector: expected one (1, 224, 224, 3) input");
@@ -55,7 +63,7 @@ PoseDetector::~PoseDetector() = default;
 PoseDetector::PoseDetector(PoseDetector&&) noexcept = default;
 PoseDetector& PoseDetector::operator=(PoseDetector&&) noexcept = default;
 
-std::vector<Detection> PoseDetector::run(const cv::Mat& bgr) const {
+std::vector<Detection> PoseDetector::run(const cv::Mat& bgr, int worker) const {
   if (bgr.empty() || bgr.type() != CV_8UC3) throw UsageError("PoseDetector: expected a CV_8UC3 image");
   // MediaPipe's ImageToTensor with keep_aspect_ratio: the whole image as ROI, widened to the
   // square tensor aspect, sampled with warpAffine (bilinear, zero border).
@@ -68,7 +76,7 @@ std::vector<Detection> PoseDetector::run(const cv::Mat& bgr) const {
   const cv::Mat input = to_float_rgb(crop.image, -1.0f, 1.0f);
   Array a(DType::Float32, {1, kInputSize, kInputSize, 3});
   std::memcpy(a.raw(), input.ptr<float>(), a.nbytes());
-  const std::vector<Array> out = impl_->exec->run({a});
+  const std::vector<Array> out = impl_->executor(worker).run({a});
   const Array& boxes = out.at(impl_->boxes_output);
   const Array& scores = out.at(impl_->scores_output);
   std::vector<Detection> dets =
@@ -78,12 +86,26 @@ std::vector<Detection> PoseDetector::run(const cv::Mat& bgr) const {
   return dets;
 }
 
-std::vector<Detection> PoseDetector::detect(const cv::Mat& bgr) const { return run(bgr); }
+std::vector<Detection> PoseDetector::detect(const cv::Mat& bgr) const { return run(bgr, 0); }
 
 std::vector<Detection> PoseDetector::detect_in_region(const cv::Mat& bgr, cv::Rect region) const {
+  return region_detections(bgr, region, 0);
+}
+
+std::vector<Detection> PoseDetector::detect_with_regions(const cv::Mat& bgr, const std::vector<cv::Rect>& regions) const {
+  std::vector<std::vector<Detection>> found(1 + regions.size());
+  impl_->pool->run(found.size(), [&](std::size_t task, int worker) {
+    found[task] = task == 0 ? run(bgr, worker) : region_detections(bgr, regions[task - 1], worker);
+  });
+  std::vector<Detection> all;
+  for (auto& f : found) all.insert(all.end(), f.begin(), f.end());
+  return all;
+}
+
+std::vector<Detection> PoseDetector::region_detections(const cv::Mat& bgr, cv::Rect region, int worker) const {
   region &= cv::Rect(0, 0, bgr.cols, bgr.rows);
   if (region.empty()) return {};
-  std::vector<Detection> dets = run(bgr(region));
+  std::vector<Detection> dets = run(bgr(region), worker);
   // Region-normalised → image-normalised.
   const float sx = static_cast<float>(region.width) / bgr.cols;
   const float sy = static_cast<float>(region.height) / bgr.rows;

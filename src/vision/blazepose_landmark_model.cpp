@@ -1,7 +1,10 @@
 // PoseLandmarkModel: pose_landmark_*.tflite on our TfliteExecutor (blazepose_landmarks.hpp).
+#include <algorithm>
 #include <cstring>
+#include <iterator>
 
 #include "oad2d/core/error.hpp"
+#include "oad2d/core/task_pool.hpp"
 #include "oad2d/vision/blazepose_landmarks.hpp"
 #include "oad2d/vision/image_ops.hpp"
 #include "oad2d/vision/model_paths.hpp"
@@ -21,7 +24,8 @@ int find_output(const std::vector<TfliteTensorInfo>& outs, const std::vector<std
 }  // namespace
 
 struct PoseLandmarkModel::Impl {
-  std::unique_ptr<TfliteExecutor> exec;
+  std::vector<std::unique_ptr<TfliteExecutor>> execs;  // one per worker
+  std::unique_ptr<TaskPool> pool;
   int landmarks = -1, flag = -1, heatmap = -1, world = -1;
   int hm_h = 0, hm_w = 0;
 };
@@ -57,7 +61,9 @@ PoseLandmarkModel::PoseLandmarkModel(const PoseLandmarkModelOptions& options)
   TfliteExecutorOptions eo;
   eo.outputs = {impl_->landmarks, impl_->flag, impl_->world};
   if (options.refine_with_heatmap && impl_->heatmap >= 0) eo.outputs.push_back(impl_->heatmap);
-  impl_->exec = std::make_unique<TfliteExecutor>(model, eo);
+  const int workers = std::max(1, options.workers);
+  for (int w = 0; w < workers; ++w) impl_->execs.push_back(std::make_unique<TfliteExecutor>(model, eo));
+  impl_->pool = std::make_unique<TaskPool>(workers);
 }
 
 PoseLandmarkModel::~PoseLandmarkModel() = default;
@@ -80,17 +86,57 @@ cv::Mat PoseLandmarkModel::crop_input(const cv::Mat& bgr, const Roi& roi) const 
 }
 
 PoseLandmarks PoseLandmarkModel::run(const cv::Mat& bgr, const Roi& roi) const {
-  const cv::Mat input = crop_input(bgr, roi);
-  Array a(DType::Float32, {1, kIn, kIn, 3});
-  std::memcpy(a.raw(), input.ptr<float>(), a.nbytes());
-  const std::vector<Array> out = impl_->exec->run({a});
-  const float flag = out.at(impl_->flag).data<float>()[0];
-  const float* hm = options_.refine_with_heatmap && impl_->heatmap >= 0
-                        ? out.at(impl_->heatmap).data<float>()
-                        : nullptr;
-  return assemble_pose_landmarks(out.at(impl_->landmarks).data<float>(), hm, impl_->hm_h,
-                                 impl_->hm_w, out.at(impl_->world).data<float>(), flag, roi,
-                                 bgr.cols, bgr.rows);
+  return run_batch(bgr, {roi}).front();
+}
+
+namespace {
+
+// [begin, end) of each batch: as few batches as the size limit allows but at least one per
+// worker, of sizes that differ by at most one.
+std::vector<std::pair<std::size_t, std::size_t>> split_batches(std::size_t n, std::size_t workers) {
+  const std::size_t count = std::min(n, std::max(workers, (n + kMaxLandmarkBatch - 1) / kMaxLandmarkBatch));
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  for (std::size_t k = 0, begin = 0; k < count; ++k) {
+    const std::size_t size = n / count + (k < n % count ? 1 : 0);
+    out.emplace_back(begin, begin + size);
+    begin += size;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<PoseLandmarks> PoseLandmarkModel::run_batch(const cv::Mat& bgr, const std::vector<Roi>& rois) const {
+  std::vector<PoseLandmarks> poses(rois.size());
+  const auto batches = split_batches(rois.size(), impl_->execs.size());
+  impl_->pool->run(batches.size(), [&](std::size_t task, int worker) {
+    const auto [begin, end] = batches[task];
+    run_one_batch(*impl_->execs[std::size_t(worker)], bgr, rois, begin, end, poses);
+  });
+  return poses;
+}
+
+void PoseLandmarkModel::run_one_batch(TfliteExecutor& exec, const cv::Mat& bgr, const std::vector<Roi>& rois,
+                                      std::size_t begin, std::size_t end, std::vector<PoseLandmarks>& poses) const {
+  const std::int64_t n = static_cast<std::int64_t>(end - begin);
+  const std::size_t crop_floats = std::size_t(kIn) * kIn * 3;
+  Array a(DType::Float32, {n, kIn, kIn, 3});
+  for (std::size_t k = begin; k < end; ++k) {
+    const cv::Mat input = crop_input(bgr, rois[k]);
+    std::memcpy(a.data<float>() + (k - begin) * crop_floats, input.ptr<float>(), crop_floats * sizeof(float));
+  }
+  const std::vector<Array> out = exec.run({a});
+  const bool refine = options_.refine_with_heatmap && impl_->heatmap >= 0;
+  const std::size_t lm = 5 * kPoseModelLandmarkCount, world = 3 * kPoseModelLandmarkCount;
+  const std::size_t hm = std::size_t(impl_->hm_h) * impl_->hm_w * kPoseModelLandmarkCount;
+  for (std::size_t i = 0; i < std::size_t(n); ++i) {
+    const float flag = out.at(impl_->flag).data<float>()[i];
+    const float* heatmap = refine ? out.at(impl_->heatmap).data<float>() + i * hm : nullptr;
+    poses[begin + i] = assemble_pose_landmarks(out.at(impl_->landmarks).data<float>() + i * lm, heatmap,
+                                               impl_->hm_h, impl_->hm_w,
+                                               out.at(impl_->world).data<float>() + i * world, flag,
+                                               rois[begin + i], bgr.cols, bgr.rows);
+  }
 }
 
 }  // namespace oad2d::vision

@@ -41,10 +41,17 @@
 
 namespace oad2d::vision {
 
+class TfliteExecutor;
+
 constexpr int kPoseLandmarkCount = skeleton::kBlazePoseJoints;  // registry "blazepose33"
 constexpr int kPoseModelLandmarkCount = 39;
 constexpr int kPoseLandmarkInputSize = 256;
 constexpr float kPosePresenceThreshold = 0.5f;
+// PoseLandmarkModel::run_batch sends at most this many crops through the network at once.
+// Measured (bench_pose BM_PoseLandmarkPeople, full model, 1 thread): 4 crops in one batch take
+// 28 ms against 35 ms one by one, 8 take 232 ms against 69 ms: the first layers' activations
+// of 8 crops (128×128×64 floats each, 4 MiB) no longer fit the cache.
+constexpr std::size_t kMaxLandmarkBatch = 4;
 
 struct Landmark {
   float x = 0, y = 0, z = 0;  // normalised (to the crop or the image, see where it comes from)
@@ -107,6 +114,9 @@ struct PoseLandmarkModelOptions {
   std::string model_path;  // "" → the packaged model of `complexity` (model_paths)
   PoseModelComplexity complexity = PoseModelComplexity::Full;
   bool refine_with_heatmap = true;
+  // Threads that share a frame's crops in run_batch (the caller counts as one; each has its own
+  // copy of the network, with one intra-op thread: the thread policy's streaming default).
+  int workers = 1;
 };
 
 class PoseLandmarkModel {
@@ -118,12 +128,20 @@ class PoseLandmarkModel {
 
   // Runs the model on the ROI of `bgr` (CV_8UC3). Check present() before using the points.
   PoseLandmarks run(const cv::Mat& bgr, const Roi& roi) const;
+  // The same for several ROIs of one frame: item k equals run(bgr, rois[k]). The crops go
+  // through the network in batches of at most kMaxLandmarkBatch, the batches shared among
+  // `workers` threads, so a frame of N people costs much less than N runs
+  // (bench/pose.cpp, BM_PoseLandmarkPeople). Not safe to call from two threads at once.
+  std::vector<PoseLandmarks> run_batch(const cv::Mat& bgr, const std::vector<Roi>& rois) const;
   // The 256×256 RGB float input for `roi` (exposed for tests and benchmarks).
   cv::Mat crop_input(const cv::Mat& bgr, const Roi& roi) const;
 
   const std::string& model_path() const { return model_path_; }
 
  private:
+  void run_one_batch(TfliteExecutor& exec, const cv::Mat& bgr, const std::vector<Roi>& rois,
+                     std::size_t begin, std::size_t end, std::vector<PoseLandmarks>& poses) const;
+
   PoseLandmarkModelOptions options_;
   std::string model_path_;
   struct Impl;

@@ -78,18 +78,19 @@ struct PoseStream::Impl {
   double model_seconds = 0, flow_seconds = 0;
 
   explicit Impl(const PoseVideoOptions& o) : options(o), flow_estimator(o.flow) {
-    // A requested count goes first; the executors then keep it (they only configure threads
-    // when nobody has).
-    if (o.threads > 0) nn::configure_torch_threads(o.threads);
+    // The networks keep the intra-op count of the thread policy (one, for streaming); the
+    // policy's threads become workers that share each frame's crops.
+    threads = o.threads > 0 ? o.threads : nn::policy_threads();
     PoseDetectorOptions dopt;
     dopt.model_path = o.detector_model;
     dopt.min_score = o.detector_min_score;
+    dopt.workers = threads;
     detector = std::make_unique<PoseDetector>(dopt);
     PoseLandmarkModelOptions lopt;
     lopt.model_path = o.landmark_model;
     lopt.complexity = o.model;
+    lopt.workers = threads;
     landmarks = std::make_unique<PoseLandmarkModel>(lopt);
-    threads = nn::torch_threads();
     detector_path = detector->model_path();
     landmark_path = landmarks->model_path();
   }

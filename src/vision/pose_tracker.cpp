@@ -273,17 +273,25 @@ PoseTracker::Track& PoseTracker::track_for(int id) {
 std::vector<PoseTracker::Candidate> PoseTracker::track_existing(const Frame& frame) {
   std::vector<Candidate> out;
   const int W = frame.width(), H = frame.height();
+  // The previous frame's ROI of every track (a track lost for a few frames retries its carried
+  // ROI), all through the landmark model in one batch.
+  std::vector<Roi> rois;
+  std::vector<int> ids;
   for (auto& t : tracks_) {
-    // The previous frame's ROI; a track lost for a few frames retries its carried ROI.
     if (!t->has_roi || t->lost > options_.propagate_lost_frames) continue;
     if (roi_object_scale_px(t->roi, W, H) < options_.min_roi_side_px) continue;
-    ++stats_.landmark_runs;
-    PoseLandmarks p = landmarks_.run(frame.image, t->roi);
-    if (!p.present()) continue;
+    rois.push_back(t->roi);
+    ids.push_back(t->id);
+  }
+  stats_.landmark_runs += static_cast<std::int64_t>(rois.size());
+  if (!rois.empty()) ++stats_.landmark_batches;
+  std::vector<PoseLandmarks> poses = landmarks_.run_batch(frame.image, rois);
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    if (!poses[k].present()) continue;
     Candidate c;
-    c.box = landmark_box(p.image, p.visibility);
-    c.pose = std::move(p);
-    c.hint = t->id;
+    c.box = landmark_box(poses[k].image, poses[k].visibility);
+    c.pose = std::move(poses[k]);
+    c.hint = ids[k];
     out.push_back(std::move(c));
   }
   return out;
@@ -315,13 +323,8 @@ std::vector<PoseTracker::Candidate> PoseTracker::detect_new(const Frame& frame, 
   };
   for (int round = 0; round < std::max(1, options_.detection_rounds); ++round) {
     const cv::Mat& view = masked.empty() ? frame.image : masked;
-    ++stats_.detector_runs;
-    std::vector<Detection> dets = detector_.detect(view);
-    for (const cv::Rect& crop : last_proposals_) {
-      ++stats_.detector_runs;
-      auto more = detector_.detect_in_region(view, crop);
-      dets.insert(dets.end(), more.begin(), more.end());
-    }
+    stats_.detector_runs += 1 + static_cast<std::int64_t>(last_proposals_.size());
+    std::vector<Detection> dets = detector_.detect_with_regions(view, last_proposals_);
     if (!last_proposals_.empty())
       dets = weighted_nms(dets, detector_.options().nms_threshold, detector_.options().max_detections);
     n_dets += static_cast<int>(dets.size());
@@ -339,6 +342,7 @@ std::vector<PoseTracker::Candidate> PoseTracker::detect_new(const Frame& frame, 
         continue;
       }
       ++stats_.landmark_runs;
+      ++stats_.landmark_batches;
       PoseLandmarks p = landmarks_.run(frame.image, roi);  // on the real pixels
       if (!p.present()) {
         ++n_absent;
@@ -370,14 +374,21 @@ std::vector<TrackedPerson> PoseTracker::process(const Frame& frame, const FlowFi
   }
 
   std::vector<Candidate> cands = track_existing(frame);
-  bool someone_lost = false;
+  // A track that has just been lost asks for the detector at once; while it stays lost (its
+  // carried ROI is retried every frame above) only every `lost_detect_interval` frames.
+  // Re-running it on every frame someone is away (out of view, behind someone) cost 5.5
+  // detector runs a frame on vtest.avi, 40 % of the front end (docs/speed.md).
+  bool someone_just_lost = false, someone_lost = false;
   for (const auto& t : tracks_) {
     const bool found = std::any_of(cands.begin(), cands.end(),
                                    [&](const Candidate& c) { return c.hint == t->id; });
-    if (!found) someone_lost = true;
+    someone_lost = someone_lost || !found;
+    someone_just_lost = someone_just_lost || (!found && t->lost == 0);
   }
-  const bool detect = tracks_.empty() || someone_lost ||
+  const bool lost_due = someone_lost && n - last_detect_frame_ >= std::max(1, options_.lost_detect_interval);
+  const bool detect = tracks_.empty() || someone_just_lost || lost_due ||
                       (options_.detect_interval <= 1 || n % options_.detect_interval == 0);
+  if (detect) last_detect_frame_ = n;
   if (detect) {
     auto fresh = detect_new(frame, flow, cands);
     cands.insert(cands.end(), std::make_move_iterator(fresh.begin()),

@@ -7,8 +7,9 @@
 //   1. every live track runs the landmark model on its ROI from the previous frame;
 //      a pose flag < 0.5 loses the track for this frame;
 //   2. the detector runs on the full frame (and on the person proposals' crops, for small
-//      people) when a track was lost, when there are none, and every `detect_interval`
-//      frames otherwise — on a copy of the frame where the people already found are painted
+//      people) on the frame a track is lost, when there are none, and every
+//      `detect_interval` frames otherwise (a track that stays lost retries its carried ROI
+//      in step 1 every frame; the detector does not rerun for it every frame) — on a copy of the frame where the people already found are painted
 //      over (the detector reports one person of a group), in up to `detection_rounds`
 //      rounds while new people turn up; a detection whose hip centre lies within `known_distance` × ROI side
 //      of a pose found in step 1 is that pose (ROIs of people standing side by side overlap
@@ -102,6 +103,7 @@ class IdentityTracker {
 struct PoseTrackerOptions {
   int max_people = 10;
   int detect_interval = 5;            // frames between detector runs while all tracks hold
+  int lost_detect_interval = 1;       // ... while a track stays lost (1: every frame)
   float known_distance = 0.15f;       // hip distance / ROI side below which a detection is known
   float duplicate_distance = 0.2f;    // mean joint distance / body height: the same person
   int max_lost_frames = 30;
@@ -129,6 +131,7 @@ struct TrackedPerson {
 
 struct PoseTrackerStats {
   std::int64_t frames = 0, detector_runs = 0, landmark_runs = 0, proposals = 0;
+  std::int64_t landmark_batches = 0;  // calls of the landmark network (a batch is one call)
 };
 
 class PoseTracker {
@@ -165,6 +168,7 @@ class PoseTracker {
   std::unique_ptr<PersonProposer> proposer_;
   std::vector<std::unique_ptr<Track>> tracks_;
   std::vector<cv::Rect> last_proposals_;
+  std::int64_t last_detect_frame_ = -1;
   cv::Mat gray_;  // the current frame in grey, for the occlusion appearance check
   PoseTrackerStats stats_;
 };

@@ -51,7 +51,7 @@ struct PoseVideoOptions {
   int png_every = 30;                // 0: no PNGs
   int overlay_max_width = 1280;
   bool progress = true;              // draw a progress bar (when progress_enabled())
-  int threads = 0;                   // network threads (> 0; 0: as configured, else all cores)
+  int threads = 0;                   // workers sharing a frame's crops (0: nn::policy_threads())
   // Called on every frame before it is processed (the occlusion benchmark pastes occluders
   // here); the overlay shows the modified frame.
   std::function<void(Frame&)> frame_hook;
@@ -65,7 +65,7 @@ struct PoseVideoSummary {
   double model_seconds = 0, flow_seconds = 0;  // time in the tracker (models) and in the flow
   bool truncated = false;
   bool proposals = false;
-  int threads = 0;                   // network threads in effect
+  int threads = 0;                   // crop workers in effect
   PoseTrackerStats tracker;
   std::string detector_model, landmark_model;
 };

@@ -79,13 +79,47 @@ struct TfliteExecutor::Impl {
   std::vector<double> step_seconds;   // per step (profiling)
   std::int64_t runs = 0;
   at::ScalarType compute = at::kFloat;
+  bool batchable = false;             // the leading dimension is a batch (TfliteExecutor::batchable)
 
   Impl(const TfliteModel& m, const TfliteExecutorOptions& options);
   std::vector<at::Tensor> run(const std::vector<at::Tensor>& in);
+  // `given` is `declared` with its leading 1 replaced by `batch` (when the model batches).
+  bool shape_accepted(const std::vector<std::int64_t>& given, const std::vector<std::int64_t>& declared,
+                      std::int64_t batch) const {
+    if (given == declared) return true;
+    if (!batchable || batch < 1 || given.size() != declared.size() || given.empty() || given[0] != batch) return false;
+    return std::equal(given.begin() + 1, given.end(), declared.begin() + 1);
+  }
 
  private:
   void check_supported(const TfliteModel& m) const;
 };
+
+namespace {
+
+// A graph whose inputs all declare batch 1 runs a batch of N when no operator mixes the
+// leading axis with the others: a RESHAPE that changes it, or a CONCATENATION along it.
+bool leading_axis_is_batch(const TfliteModel& m) {
+  const auto& tensors = m.tensors();
+  for (int i : m.input_indices()) {
+    const auto& s = tensors[std::size_t(i)].shape;
+    if (s.empty() || s[0] != 1) return false;
+  }
+  for (const auto& op : m.operators()) {
+    if (op.inputs.empty() || op.outputs.empty() || op.inputs[0] < 0) continue;
+    const auto& in = tensors[std::size_t(op.inputs[0])].shape;
+    const auto& out = tensors[std::size_t(op.outputs[0])].shape;
+    if (op.opcode == tflite_op::RESHAPE && (in.empty() || out.empty() || in[0] != out[0])) return false;
+    if (op.opcode == tflite_op::CONCATENATION) {
+      std::int64_t axis = op.options.axis;
+      if (axis < 0) axis += std::int64_t(out.size());
+      if (axis == 0) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
 
 void TfliteExecutor::Impl::check_supported(const TfliteModel& m) const {
   std::map<std::string, int> missing;
@@ -267,6 +301,7 @@ TfliteExecutor::Impl::Impl(const TfliteModel& m, const TfliteExecutorOptions& op
     if (now_const[std::size_t(outputs[j].index)]) const_outputs[j] = values[std::size_t(outputs[j].index)];
   for (auto& v : values) v = Value{};
   profiling = options.profile;
+  batchable = leading_axis_is_batch(m);
   step_seconds.assign(profiling ? steps.size() : 0, 0.0);
 }
 
@@ -274,11 +309,13 @@ std::vector<at::Tensor> TfliteExecutor::Impl::run(const std::vector<at::Tensor>&
   c10::InferenceMode guard;
   if (in.size() != inputs.size())
     throw InputError(name, std::to_string(in.size()) + " inputs given, the model takes " + std::to_string(inputs.size()));
+  const std::int64_t batch = in.empty() || in[0].dim() == 0 ? 1 : in[0].size(0);
   for (std::size_t j = 0; j < in.size(); ++j) {
     const auto& info = inputs[j];
-    if (in[j].sizes().vec() != info.shape)
+    if (!shape_accepted(in[j].sizes().vec(), info.shape, batch))
       throw InputError("input " + std::to_string(j) + " '" + info.name + "'",
-                       "shape " + shape_str(in[j].sizes().vec()) + " does not match the model's " + shape_str(info.shape));
+                       "shape " + shape_str(in[j].sizes().vec()) + " does not match the model's " + shape_str(info.shape) +
+                           (batch > 1 && !batchable ? " (this model cannot run a batch)" : ""));
     const at::Tensor t = in[j].is_floating_point() ? in[j].to(compute) : in[j];
     values[std::size_t(info.index)] = tflite_detail::from_logical(t.contiguous());
   }
@@ -327,6 +364,7 @@ std::size_t TfliteExecutor::num_steps() const { return impl_->steps.size(); }
 std::size_t TfliteExecutor::num_folded() const { return impl_->folded; }
 std::size_t TfliteExecutor::num_fused() const { return impl_->fused; }
 std::size_t TfliteExecutor::num_pruned() const { return impl_->pruned; }
+bool TfliteExecutor::batchable() const { return impl_->batchable; }
 
 std::vector<TfliteStepProfile> TfliteExecutor::profile() const {
   std::vector<TfliteStepProfile> out;
@@ -354,9 +392,11 @@ std::vector<Array> TfliteExecutor::run(const std::vector<Array>& inputs) {
         converted = a->astype(DType::Float32);
         a = &converted;
       }
-      if (a->shape() != info.shape)
+      const std::int64_t batch = inputs[0].shape().empty() ? 1 : inputs[0].shape()[0];
+      if (!impl_->shape_accepted(a->shape(), info.shape, batch))
         throw InputError("input " + std::to_string(j) + " '" + info.name + "'",
-                         "shape " + a->shape_string() + " does not match the model's " + shape_str(info.shape));
+                         "shape " + a->shape_string() + " does not match the model's " + shape_str(info.shape) +
+                             (batch > 1 && !impl_->batchable ? " (this model cannot run a batch)" : ""));
       at::Tensor t = at::empty(a->shape(), at::TensorOptions().dtype(scalar_type(want)));
       if (a->nbytes()) std::memcpy(t.data_ptr(), a->raw(), a->nbytes());
       in.push_back(t);

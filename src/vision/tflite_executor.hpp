@@ -29,6 +29,11 @@
 // thread count already configured (oad2d::nn::ensure_torch_threads(): the core count only
 // when nobody set one, so a caller's --threads survives loading a model).
 //
+// Batches: when every input declares a leading 1 and no operator mixes that axis with the
+// others (no RESHAPE that changes it, no CONCATENATION along it: batchable()), the inputs may
+// carry N items instead (shape (N, ...), the same N for all) and every output comes back with
+// N rows, item k computed exactly as alone. One call on N crops costs less than N calls: the
+// per-operator overhead is paid once (bench/tflite.cpp, BM_LandmarkBatch).
 // Inputs/outputs follow the model's declared order, shapes (NHWC as in the file) and types;
 // FLOAT32 inputs also accept float64 arrays (converted); outputs come back in the declared
 // types whatever the precision. Wrong count/shape/dtype → InputError.
@@ -84,6 +89,7 @@ class TfliteExecutor {
   std::size_t num_folded() const;  // operators evaluated once at load
   std::size_t num_fused() const;   // PADs merged into the following convolution
   std::size_t num_pruned() const;  // operators not run because only unwanted outputs need them
+  bool batchable() const;          // inputs may carry a batch of N items (see "Batches" above)
   // Per step, in run order (empty unless TfliteExecutorOptions::profile).
   std::vector<TfliteStepProfile> profile() const;
 

@@ -304,7 +304,19 @@ Kernel build_reshape(const BuildContext& c) {
   }
   const Operand x = c.operand(0);
   const int out = c.output_slot();
-  return [=](std::vector<Value>& v) { v[std::size_t(out)] = from_logical(logical(x.get(v)).reshape(shape)); };
+  // The batch passes through a reshape that keeps the leading dimension (TfliteExecutor runs
+  // a whole batch of inputs at once); one that folds it into other axes gets batch 1 only.
+  const bool keeps_batch = !in.shape.empty() && !shape.empty() && in.shape[0] == shape[0];
+  return [=](std::vector<Value>& v) {
+    const at::Tensor t = logical(x.get(v));
+    if (!keeps_batch || t.dim() == 0 || t.size(0) == in.shape[0]) {
+      v[std::size_t(out)] = from_logical(t.reshape(shape));
+      return;
+    }
+    std::vector<std::int64_t> batched = shape;
+    batched[0] = t.size(0);
+    v[std::size_t(out)] = from_logical(t.reshape(batched));
+  };
 }
 
 // ---- RESIZE_BILINEAR ------------------------------------------------------------------------
@@ -402,7 +414,19 @@ Kernel build_concat(const BuildContext& c) {
   return [=](std::vector<Value>& v) {
     std::vector<at::Tensor> parts;
     parts.reserve(xs.size());
-    for (const auto& x : xs) parts.push_back(in_layout(x.get(v), rank4));
+    std::int64_t batch = 1;
+    for (const auto& x : xs)
+      if (x.slot >= 0) batch = std::max(batch, x.get(v).t.size(0));
+    for (const auto& x : xs) {
+      at::Tensor t = in_layout(x.get(v), rank4);
+      // A constant of the declared batch 1 is the same for every item of a batch.
+      if (x.slot < 0 && batch > 1 && dim != 0 && t.size(0) == 1) {
+        std::vector<std::int64_t> sizes = t.sizes().vec();
+        sizes[0] = batch;
+        t = t.expand(sizes);
+      }
+      parts.push_back(t);
+    }
     at::Tensor y = at::cat(parts, dim);
     activate(y, act);
     v[std::size_t(out)] = Value{y, rank4};
@@ -479,8 +503,10 @@ Kernel build_depth_to_space(const BuildContext& c) {
   const int out = c.output_slot();
   return [=](std::vector<Value>& v) {
     // DCR: channel (i·b + j)·Co + c goes to pixel (h·b + i, w·b + j), channel c.
-    const at::Tensor t = logical(x.get(v)).reshape({N, H, W, b, b, Co}).permute({0, 1, 3, 2, 4, 5});
-    v[std::size_t(out)] = from_logical(t.reshape({N, H * b, W * b, Co}));
+    const at::Tensor in_t = logical(x.get(v));
+    const std::int64_t n = in_t.size(0);  // the batch (the declared N is 1)
+    const at::Tensor t = in_t.reshape({n, H, W, b, b, Co}).permute({0, 1, 3, 2, 4, 5});
+    v[std::size_t(out)] = from_logical(t.reshape({n, H * b, W * b, Co}));
   };
 }
 

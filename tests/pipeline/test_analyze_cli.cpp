@@ -74,9 +74,8 @@ TEST(AnalyzeCli, RealClipPeopleFoundTrackedAndJudged) {
   expect_valid_against_schema(out + "/result.json");
   EXPECT_TRUE(result["person_found"].get<bool>());
   EXPECT_EQ(result["video"]["frames"], 80);
-  // Without --threads: all cores but one for the networks (one decodes and computes the flow).
-  EXPECT_EQ(result["timing"]["threads"], oad2d::pipeline::default_analyze_threads());
-  EXPECT_EQ(oad2d::pipeline::default_analyze_threads(), std::max(1, oad2d::hardware_threads() - 1));
+  // Without --threads or OAD2D_THREADS: every core, as workers that share a frame's people.
+  if (!std::getenv("OAD2D_THREADS")) EXPECT_EQ(result["timing"]["threads"], oad2d::hardware_threads());
   int judged = 0;
   for (const auto& p : result["people"]) {
     if (p["status"] != "judged") continue;

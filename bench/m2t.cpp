@@ -9,6 +9,8 @@
 //   GreedyBatch/{1,32}         describe throughput in windows/s, one window at a time vs 32
 //                              windows in one padded batch (natural lengths, default model when
 //                              models/m2t/model.pt exists, else random weights)
+//   DecodeTm2tSize/{1,0}       Decode at TM2T's own size (d_model 512, 4+4 layers, 4200 words),
+//                              cached / uncached: against bench/reference/tm2t_describe.py
 //   TrainStep                  one AdamW step on 64 captions (cpu preset)
 //   Describe/{1,32}            end to end (Describer, describer.hpp): 32 windows of 4 s of
 //                              raw features → VQ-VAE tokens → greedy text, one window per
@@ -97,6 +99,36 @@ void BM_Decode_Uncached(benchmark::State& state) {
     auto s = m.uncached_session(codes);
     benchmark::DoNotOptimize(lang::greedy_decode(*s, o));
   }
+  state.SetItemsProcessed(state.iterations());
+}
+
+// TM2T's own size (its published model: d_model 512, 8 heads, 4+4 layers, FFN 2048, a
+// 4200-word vocabulary, 1024 motion codes), random weights: the like-for-like comparison with
+// bench/reference/tm2t_describe.py (TM2T's Python, which re-runs the whole prefix every step).
+const lang::M2TModel& tm2t_size_model() {
+  static const lang::M2TModel m = [] {
+    lang::M2TConfig c;
+    lang::M2TTrainConfig t;
+    lang::apply_m2t_preset("paper", c, t);
+    c.encoder_layers = 4;
+    c.decoder_layers = 4;
+    c.motion_codes = 1024;
+    return lang::M2TModel(c, bench_vocab(4200), 1);
+  }();
+  return m;
+}
+
+void BM_DecodeTm2tSize(benchmark::State& state) {
+  oad2d::nn::configure_torch_threads();
+  const auto& m = tm2t_size_model();
+  const auto codes = window_codes(20, m.config().motion_codes, 3);
+  const auto o = fixed_length(m, 16);
+  const bool cached = state.range(0) != 0;
+  for (auto _ : state) {
+    auto s = cached ? m.session(codes) : m.uncached_session(codes);
+    benchmark::DoNotOptimize(lang::greedy_decode(*s, o));
+  }
+  state.SetLabel(cached ? "cached" : "uncached");
   state.SetItemsProcessed(state.iterations());
 }
 
@@ -194,6 +226,7 @@ void BM_Describe(benchmark::State& state) {
 
 BENCHMARK(BM_Decode_Cached)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Decode_Uncached)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DecodeTm2tSize)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DecoderLayerStep_Cached)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DecoderLayerStep_Recompute)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_GreedyBatch)->Arg(1)->Arg(32)->Unit(benchmark::kMillisecond);

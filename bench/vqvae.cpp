@@ -1,5 +1,5 @@
 // VQ-VAE tokenizer throughput: encode+quantise and decode of 200-frame clips (20 fps, i.e.
-// 10 s of motion) at batch 1 and 32, one training step (batch 128, window 32), and as a
+// 10 s of motion) at batch 1 and 32 (and encoding at the paper preset's size, T2M-GPT's), one training step (batch 128, window 32), and as a
 // baseline in the same binary one Conv1d(263 → width, k3) over the same clip — the encoder's
 // first layer alone. The network is the shipped default configuration ("cpu" preset) with
 // random weights (speed does not depend on the values). Counters: clips/s, frames/s.
@@ -17,11 +17,11 @@ namespace vq = oad2d::tokens::detail;
 
 constexpr std::int64_t kFrames = 200;
 
-vq::VqVaeNet default_net() {
+vq::VqVaeNet default_net(const char* preset = "cpu") {
   oad2d::nn::configure_torch_threads();
   VqVaeConfig m;
   VqTrainConfig t;
-  apply_preset("cpu", m, t);
+  apply_preset(preset, m, t);
   torch::manual_seed(0);
   vq::VqVaeNet net(m);
   torch::NoGradGuard g;
@@ -44,6 +44,17 @@ void BM_VqEncode(benchmark::State& state) {
   rate(state, state.range(0));
 }
 BENCHMARK(BM_VqEncode)->Arg(1)->Arg(32)->Unit(benchmark::kMillisecond);
+
+// The "paper" preset (width 512, K = 1024, T2M-GPT's encoder size): the like-for-like
+// comparison with bench/reference/t2mgpt_tokenize.py at batch 1.
+void BM_VqEncodePaper(benchmark::State& state) {
+  auto net = default_net("paper");
+  const auto x = torch::randn({state.range(0), kFrames, 263});
+  torch::NoGradGuard g;
+  for (auto _ : state) benchmark::DoNotOptimize(net->encode(x));
+  rate(state, state.range(0));
+}
+BENCHMARK(BM_VqEncodePaper)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_VqDecode(benchmark::State& state) {
   auto net = default_net();

@@ -139,3 +139,64 @@ TEST(BlazePoseModels, TrackerFindsSeveralPeopleInVtest) {
   EXPECT_GE(ids.size(), 2u);
   EXPECT_GT(tracker.stats().landmark_runs, 40);
 }
+
+// The batched, shared paths give exactly what one run at a time gives (same kernels per item,
+// one intra-op thread in every worker).
+TEST(BlazePoseModels, BatchedLandmarksEqualSingleRunsBitForBit) {
+  OAD2D_REQUIRE_POSE_MODELS(0, 1);
+  const cv::Mat img = messi();
+  if (img.empty()) GTEST_SKIP() << "messi5.jpg (opencv-doc) not installed";
+  ov::PoseDetector det;
+  const auto d = det.detect(img);
+  ASSERT_FALSE(d.empty());
+  const ov::Roi base = ov::roi_from_detection(d[0], img.cols, img.rows);
+  std::vector<ov::Roi> rois;
+  for (int k = 0; k < 7; ++k) {  // 7 crops: two workers, batches of 4 and 3
+    ov::Roi r = base;
+    r.x_center += 0.01f * float(k);
+    r.rotation += 0.05f * float(k);
+    rois.push_back(r);
+  }
+  ov::PoseLandmarkModelOptions o;
+  o.workers = 2;
+  const ov::PoseLandmarkModel shared(o);
+  const ov::PoseLandmarkModel single;
+  const auto batch = shared.run_batch(img, rois);
+  ASSERT_EQ(batch.size(), rois.size());
+  for (std::size_t k = 0; k < rois.size(); ++k) {
+    const ov::PoseLandmarks one = single.run(img, rois[k]);
+    EXPECT_EQ(batch[k].score, one.score) << k;
+    ASSERT_EQ(batch[k].image.size(), one.image.size());
+    for (std::size_t j = 0; j < one.image.size(); ++j) {
+      EXPECT_EQ(batch[k].image[j], one.image[j]) << "crop " << k << " joint " << j;
+      EXPECT_EQ(batch[k].world[j], one.world[j]) << "crop " << k << " joint " << j;
+      EXPECT_EQ(batch[k].visibility[j], one.visibility[j]) << "crop " << k << " joint " << j;
+    }
+  }
+  EXPECT_TRUE(shared.run_batch(img, {}).empty());
+}
+
+TEST(BlazePoseModels, DetectionsWithRegionsEqualTheLooksOneByOne) {
+  OAD2D_REQUIRE_POSE_MODELS(0, 1);
+  const cv::Mat img = messi();
+  if (img.empty()) GTEST_SKIP() << "messi5.jpg (opencv-doc) not installed";
+  ov::PoseDetectorOptions o;
+  o.workers = 2;
+  const ov::PoseDetector shared(o);
+  const ov::PoseDetector single;
+  const std::vector<cv::Rect> regions{{100, 0, 300, 288}, {0, 50, 200, 200}, {250, 20, 290, 260}};
+  std::vector<ov::Detection> expected = single.detect(img);
+  for (const auto& r : regions) {
+    const auto more = single.detect_in_region(img, r);
+    expected.insert(expected.end(), more.begin(), more.end());
+  }
+  const auto got = shared.detect_with_regions(img, regions);
+  ASSERT_EQ(got.size(), expected.size());
+  ASSERT_FALSE(got.empty());
+  for (std::size_t k = 0; k < got.size(); ++k) {
+    EXPECT_EQ(got[k].score, expected[k].score) << k;
+    EXPECT_EQ(got[k].xmin, expected[k].xmin) << k;
+    EXPECT_EQ(got[k].ymin, expected[k].ymin) << k;
+    EXPECT_EQ(got[k].width, expected[k].width) << k;
+  }
+}

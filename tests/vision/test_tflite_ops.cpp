@@ -464,3 +464,65 @@ TEST(TfliteOps, ValueLayoutSharesNhwcMemory) {
   EXPECT_EQ(p.before, 0);
   EXPECT_EQ(p.after, 1);
 }
+
+// ---- batches (TfliteExecutor "Batches") ------------------------------------------------------
+
+namespace {
+
+// conv → depth-to-space → concat with a constant → reshape keeping the batch: every kernel
+// that reads a declared shape at run time.
+std::string batchable_model() {
+  TfliteBuilder b;
+  const std::vector<std::int32_t> xs{1, 4, 4, 3}, ws{8, 3, 3, 3};
+  const int x = b.tensor("x", xs), w = b.constant("w", ws, random_values(numel(ws), 40));
+  const int y = b.tensor("y", {1, 4, 4, 8}), d = b.tensor("d", {1, 8, 8, 2});
+  const int k = b.constant("k", {1, 8, 8, 1}, random_values(64, 41));
+  const int c = b.tensor("c", {1, 8, 8, 3}), shape = b.constant_i32("shape", {2}, {1, -1});
+  const int r = b.tensor("r", {1, 192});
+  b.op(op::CONV_2D, {x, w, -1}, {y}, opt::Conv2D, oad2d::test::conv_options(kSame, 1, 1));
+  b.op(op::DEPTH_TO_SPACE, {y}, {d}, opt::DepthToSpace, oad2d::test::block_options(2));
+  b.op(op::CONCATENATION, {d, k}, {c}, opt::Concatenation, oad2d::test::concat_options(3));
+  b.op(op::RESHAPE, {c, shape}, {r});
+  return b.finish({x}, {r, c});
+}
+
+}  // namespace
+
+TEST(TfliteOps, ABatchOfNGivesEachItemAsAlone) {
+  const auto model = vi::TfliteModel::parse(batchable_model(), "batch.tflite");
+  vi::TfliteExecutor exec(model);
+  ASSERT_TRUE(exec.batchable());
+  constexpr int kN = 3;
+  const auto items = random_values(kN * 4 * 4 * 3, 42);
+  const auto batch = exec.run({array_of(items, {kN, 4, 4, 3})});
+  ASSERT_EQ(batch[0].shape(), (std::vector<std::int64_t>{kN, 192}));
+  ASSERT_EQ(batch[1].shape(), (std::vector<std::int64_t>{kN, 8, 8, 3}));
+  for (int i = 0; i < kN; ++i) {
+    const std::vector<float> one(items.begin() + i * 48, items.begin() + (i + 1) * 48);
+    const auto alone = exec.run({array_of(one, {1, 4, 4, 3})});
+    for (std::size_t o = 0; o < 2; ++o) {
+      const std::size_t per = std::size_t(alone[o].size());
+      EXPECT_EQ(0, std::memcmp(batch[o].data<float>() + i * per, alone[o].data<float>(), per * sizeof(float)))
+          << "item " << i << " output " << o;
+    }
+  }
+  // Inputs of different batch sizes, or another inner shape, are still refused.
+  EXPECT_THROW(exec.run({array_of(random_values(2 * 4 * 4 * 4, 43), {2, 4, 4, 4})}), oad2d::InputError);
+}
+
+TEST(TfliteOps, AModelThatMixesTheBatchAxisRunsBatchOneOnly) {
+  TfliteBuilder b;
+  const int x = b.tensor("x", {1, 2, 2, 3}), shape = b.constant_i32("shape", {2}, {4, 3});
+  const int r = b.tensor("r", {4, 3});
+  b.op(op::RESHAPE, {x, shape}, {r});
+  const auto model = vi::TfliteModel::parse(b.finish({x}, {r}), "mix.tflite");
+  vi::TfliteExecutor exec(model);
+  EXPECT_FALSE(exec.batchable());
+  EXPECT_NO_THROW(exec.run({array_of(random_values(12, 44), {1, 2, 2, 3})}));
+  try {
+    exec.run({array_of(random_values(24, 45), {2, 2, 2, 3})});
+    FAIL() << "a batch of 2 was accepted";
+  } catch (const oad2d::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot run a batch"), std::string::npos) << e.what();
+  }
+}

@@ -28,6 +28,7 @@
 #include "oad2d/language/m2t_net_torch.hpp"
 #include "oad2d/train/m2t_tasks.hpp"
 #include "oad2d/train/m2t_train.hpp"
+#include "bench_threads.hpp"
 #include "oad2d/nn/runtime.hpp"
 #include "oad2d/tokens/vqvae.hpp"
 
@@ -79,7 +80,7 @@ lang::DecodeOptions fixed_length(const lang::M2TModel& m, int words) {
 }
 
 void BM_Decode_Cached(benchmark::State& state) {
-  oad2d::nn::configure_torch_threads();
+  oad2d::nn::configure_torch_threads(oad2d::bench::intra_op_threads());
   const auto& m = random_model();
   const auto codes = window_codes(20, m.config().motion_codes, 3);
   const auto o = fixed_length(m, 16);
@@ -91,7 +92,7 @@ void BM_Decode_Cached(benchmark::State& state) {
 }
 
 void BM_Decode_Uncached(benchmark::State& state) {
-  oad2d::nn::configure_torch_threads();
+  oad2d::nn::configure_torch_threads(oad2d::bench::intra_op_threads());
   const auto& m = random_model();
   const auto codes = window_codes(20, m.config().motion_codes, 3);
   const auto o = fixed_length(m, 16);
@@ -119,7 +120,7 @@ const lang::M2TModel& tm2t_size_model() {
 }
 
 void BM_DecodeTm2tSize(benchmark::State& state) {
-  oad2d::nn::configure_torch_threads();
+  oad2d::nn::configure_torch_threads(oad2d::bench::intra_op_threads());
   const auto& m = tm2t_size_model();
   const auto codes = window_codes(20, m.config().motion_codes, 3);
   const auto o = fixed_length(m, 16);
@@ -151,7 +152,7 @@ struct LayerFixture {
 };
 
 void BM_DecoderLayerStep_Cached(benchmark::State& state) {
-  oad2d::nn::configure_torch_threads();
+  oad2d::nn::configure_torch_threads(oad2d::bench::intra_op_threads());
   LayerFixture f;
   torch::NoGradGuard g;
   for (auto _ : state) {
@@ -161,7 +162,7 @@ void BM_DecoderLayerStep_Cached(benchmark::State& state) {
 }
 
 void BM_DecoderLayerStep_Recompute(benchmark::State& state) {
-  oad2d::nn::configure_torch_threads();
+  oad2d::nn::configure_torch_threads(oad2d::bench::intra_op_threads());
   LayerFixture f;
   torch::NoGradGuard g;
   const auto all = torch::cat({f.prefix, f.next}, 1);
@@ -170,7 +171,7 @@ void BM_DecoderLayerStep_Recompute(benchmark::State& state) {
 }
 
 void BM_GreedyBatch(benchmark::State& state) {
-  oad2d::nn::configure_torch_threads();
+  oad2d::nn::configure_torch_threads(oad2d::bench::intra_op_threads());
   const auto& m = describe_model();
   const auto batch = static_cast<int>(state.range(0));
   std::vector<std::vector<int>> windows;
@@ -187,7 +188,7 @@ void BM_GreedyBatch(benchmark::State& state) {
 }
 
 void BM_TrainStep(benchmark::State& state) {
-  oad2d::nn::configure_torch_threads();
+  oad2d::nn::configure_torch_threads(oad2d::bench::intra_op_threads());
   lang::M2TModel m(cpu_config(), bench_vocab(300), 2);
   std::mt19937_64 r(4);
   std::vector<lang::M2TSample> samples;
@@ -205,7 +206,7 @@ void BM_TrainStep(benchmark::State& state) {
 }
 
 void BM_Describe(benchmark::State& state) {
-  oad2d::nn::configure_torch_threads();
+  oad2d::nn::configure_torch_threads(oad2d::bench::intra_op_threads());
   if (!std::filesystem::exists("models/m2t/model.pt") || !std::filesystem::exists("models/vqvae/model.pt")) {
     state.SkipWithError("needs models/m2t and models/vqvae (run from the repository root)");
     return;

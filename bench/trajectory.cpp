@@ -10,6 +10,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench_threads.hpp"
 #include "oad2d/nn/runtime.hpp"
 #include "oad2d/lift/lift.hpp"
 #include "oad2d/trajectory/cues.hpp"
@@ -54,7 +55,7 @@ void rate(benchmark::State& state, std::int64_t clips, std::int64_t frames) {
 }
 
 void BM_TrajectoryPredict(benchmark::State& state) {
-  oad2d::nn::configure_torch_threads();
+  oad2d::nn::configure_torch_threads(oad2d::bench::intra_op_threads());
   const tr::TrajectoryModel model = tr::TrajectoryModel::create(tr::TrajectoryConfig{}, 0);
   const tr::RootRelativeMotion rr = tr::root_relative(circle_walk());
   for (auto _ : state) benchmark::DoNotOptimize(model.predict(rr));
@@ -63,7 +64,7 @@ void BM_TrajectoryPredict(benchmark::State& state) {
 BENCHMARK(BM_TrajectoryPredict)->Unit(benchmark::kMillisecond);
 
 void BM_TrajectoryPredictWithCues(benchmark::State& state) {
-  oad2d::nn::configure_torch_threads();
+  oad2d::nn::configure_torch_threads(oad2d::bench::intra_op_threads());
   const tr::TrajectoryModel model = tr::TrajectoryModel::create(tr::TrajectoryConfig{}, 0);
   const oad2d::Motion g = circle_walk();
   const tr::RootRelativeMotion rr = tr::root_relative(g);
@@ -82,7 +83,7 @@ void BM_EgoToGlobal(benchmark::State& state) {
 BENCHMARK(BM_EgoToGlobal)->Unit(benchmark::kMicrosecond);
 
 void BM_TrajectoryTrainStep(benchmark::State& state) {
-  oad2d::nn::configure_torch_threads();
+  oad2d::nn::configure_torch_threads(oad2d::bench::intra_op_threads());
   torch::manual_seed(0);
   tr::detail::TrajectoryNet net(tr::TrajectoryConfig{});
   net->train();

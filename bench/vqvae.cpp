@@ -7,6 +7,7 @@
 //   build-vq/bench/bench_vqvae --benchmark_min_time=1
 #include <benchmark/benchmark.h>
 
+#include "bench_threads.hpp"
 #include "oad2d/nn/runtime.hpp"
 #include "oad2d/tokens/vqvae_net_torch.hpp"
 
@@ -18,7 +19,7 @@ namespace vq = oad2d::tokens::detail;
 constexpr std::int64_t kFrames = 200;
 
 vq::VqVaeNet default_net(const char* preset = "cpu") {
-  oad2d::nn::configure_torch_threads();
+  oad2d::nn::configure_torch_threads(oad2d::bench::intra_op_threads());
   VqVaeConfig m;
   VqTrainConfig t;
   apply_preset(preset, m, t);

@@ -1,4 +1,4 @@
-// oad2d synth-motion --out DIR [--clips N] [--seed S] [--threads T] [--classes a,b,...]
+// oad2d synth-motion --out DIR [--clips N] [--seed S] [--classes a,b,...] (workers: the global --threads)
 //                    [--max-frames F] [--chain-prob P] [--ntu-export] [--raw-joints]
 //                    [--occlusion] [--occlusion-rate R]
 //
@@ -18,6 +18,7 @@
 
 #include "commands.hpp"
 #include "oad2d/core/error.hpp"
+#include "oad2d/nn/runtime.hpp"
 #include "oad2d/synth/corpus.hpp"
 
 namespace {
@@ -47,6 +48,7 @@ void run_synth(SynthOptions o) {
   namespace sy = oad2d::synth;
   o.corpus.generator.classes = parse_classes(o.classes);
   o.corpus.progress = true;
+  o.corpus.threads = oad2d::nn::policy_threads();  // the global --threads / OAD2D_THREADS / idle cores
   const sy::CorpusSummary s = sy::write_corpus(o.corpus);
   nlohmann::json per_class = nlohmann::json::object();
   for (const auto& a : sy::action_catalogue())
@@ -68,7 +70,6 @@ void add_synth_motion(CLI::App& app) {
   cmd->add_option("--out", c.out, "Output folder")->required();
   cmd->add_option("--clips", c.clips, "Number of clips")->capture_default_str();
   cmd->add_option("--seed", c.seed, "Corpus seed (clip i depends only on seed and i)")->capture_default_str();
-  cmd->add_option("--threads", c.threads, "Worker threads (0 = all cores)")->capture_default_str();
   cmd->add_option("--classes", opts->classes,
                   "Comma-separated classes to draw the clips' main actions from (default: all 28)");
   cmd->add_option("--max-frames", c.generator.max_frames, "Longest clip in frames at 20 fps")

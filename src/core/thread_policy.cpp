@@ -1,6 +1,11 @@
 #include "oad2d/core/thread_policy.hpp"
 
+#include <algorithm>
 #include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <thread>
 #include <cstdlib>
 
 #include "oad2d/core/error.hpp"
@@ -26,7 +31,8 @@ int all_cores_if_zero(int n, int cores) { return n == 0 ? cores : n; }
 
 const char* workload_name(Workload w) { return w == Workload::Bulk ? "bulk" : "streaming"; }
 
-ThreadPolicy resolve_thread_policy(std::optional<int> flag, const char* env, Workload workload, int cores) {
+ThreadPolicy resolve_thread_policy(std::optional<int> flag, const char* env, Workload workload, int cores,
+                                   int idle_cores) {
   if (cores < 1) cores = 1;
   ThreadPolicy p;
   if (flag) {
@@ -34,6 +40,9 @@ ThreadPolicy resolve_thread_policy(std::optional<int> flag, const char* env, Wor
     p = {all_cores_if_zero(*flag, cores), 1, "--threads"};
   } else if (env && *env) {
     p = {all_cores_if_zero(parse_env_threads(env), cores), 1, kThreadsEnv};
+  } else if (workload == Workload::Bulk) {
+    const int idle = std::clamp(idle_cores, 1, cores);
+    p = {idle, 1, "default (" + std::to_string(idle) + " idle cores of " + std::to_string(cores) + ")"};
   } else {
     p = {cores, 1, "default"};
   }
@@ -42,7 +51,44 @@ ThreadPolicy resolve_thread_policy(std::optional<int> flag, const char* env, Wor
 }
 
 ThreadPolicy thread_policy(std::optional<int> flag, Workload workload) {
-  return resolve_thread_policy(flag, std::getenv(kThreadsEnv), workload, hardware_threads());
+  const char* env = std::getenv(kThreadsEnv);
+  const bool sample = workload == Workload::Bulk && !flag && !(env && *env);
+  const int cores = hardware_threads();
+  return resolve_thread_policy(flag, env, workload, cores, sample ? idle_cores_now() : cores);
+}
+
+namespace {
+
+struct CpuTimes {
+  unsigned long long idle = 0, total = 0;
+  bool ok = false;
+};
+
+CpuTimes read_cpu_times() {
+  std::ifstream f("/proc/stat");
+  std::string cpu;
+  CpuTimes t;
+  if (!(f >> cpu) || cpu != "cpu") return t;
+  unsigned long long v[8] = {};
+  for (auto& x : v)
+    if (!(f >> x)) return t;
+  // user nice system idle iowait irq softirq steal: idle + iowait is time nobody wanted
+  t.idle = v[3] + v[4];
+  for (auto x : v) t.total += x;
+  t.ok = true;
+  return t;
+}
+
+}  // namespace
+
+int idle_cores_now(double sample_s) {
+  const int cores = hardware_threads();
+  const CpuTimes a = read_cpu_times();
+  std::this_thread::sleep_for(std::chrono::duration<double>(sample_s));
+  const CpuTimes b = read_cpu_times();
+  if (!a.ok || !b.ok || b.total <= a.total) return cores;
+  const double idle_fraction = double(b.idle - a.idle) / double(b.total - a.total);
+  return std::clamp(static_cast<int>(std::lround(idle_fraction * cores)), 1, cores);
 }
 
 }  // namespace oad2d

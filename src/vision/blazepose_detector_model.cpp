@@ -28,9 +28,16 @@ int find_output(const std::vector<TfliteTensorInfo>& outs, std::int64_t boxes, s
 
 struct PoseDetector::Impl {
   std::unique_ptr<TfliteExecutor> exec;               // worker 0's
-  std::vector<std::unique_ptr<TfliteExecutor>> more;  // workers 1..
+  std::vector<std::unique_ptr<TfliteExecutor>> more;  // workers 1.., built on first need
   std::unique_ptr<TaskPool> pool;
+  std::unique_ptr<TfliteModel> model;                 // kept for them
+  int workers = 1;
   TfliteExecutor& executor(int worker) { return worker == 0 ? *exec : *more[std::size_t(worker - 1)]; }
+  void start_workers() {
+    if (pool) return;
+    while (int(more.size()) + 1 < workers) more.push_back(std::make_unique<TfliteExecutor>(*model));
+    pool = std::make_unique<TaskPool>(workers);
+  }
   int boxes_output = -1, scores_output = -1;
   DetectionDecodeOptions decode;
 };
@@ -42,9 +49,8 @@ PoseDetector::PoseDetector(const PoseDetectorOptions& options)
   const TfliteModel model =
       options.model_path.empty() ? load_pose_detector_model() : load_tflite_file(model_path_);
   impl_->exec = std::make_unique<TfliteExecutor>(model);
-  const int workers = std::max(1, options.workers);
-  for (int w = 1; w < workers; ++w) impl_->more.push_back(std::make_unique<TfliteExecutor>(model));
-  impl_->pool = std::make_unique<TaskPool>(workers);
+  impl_->workers = std::max(1, options.workers);
+  if (impl_->workers > 1) impl_->model = std::make_unique<TfliteModel>(model);
   const auto& ins = impl_->exec->inputs();
   if (ins.size() != 1 || ins[0].shape != std::vector<std::int64_t>{1, kInputSize, kInputSize, 3})
     throw InputError(model_path_, "not a BlazePose detector: expected one (1, 224, 224, 3) input");
@@ -93,6 +99,8 @@ std::vector<Detection> PoseDetector::detect_in_region(const cv::Mat& bgr, cv::Re
 }
 
 std::vector<Detection> PoseDetector::detect_with_regions(const cv::Mat& bgr, const std::vector<cv::Rect>& regions) const {
+  if (regions.empty()) return run(bgr, 0);
+  impl_->start_workers();
   std::vector<std::vector<Detection>> found(1 + regions.size());
   impl_->pool->run(found.size(), [&](std::size_t task, int worker) {
     found[task] = task == 0 ? run(bgr, worker) : region_detections(bgr, regions[task - 1], worker);

@@ -24,8 +24,18 @@ int find_output(const std::vector<TfliteTensorInfo>& outs, const std::vector<std
 }  // namespace
 
 struct PoseLandmarkModel::Impl {
-  std::vector<std::unique_ptr<TfliteExecutor>> execs;  // one per worker
+  // One executor per worker; workers 1.. are built (and their threads started) the first time
+  // a frame has work for them, so that a one-person video pays nothing for them.
+  std::vector<std::unique_ptr<TfliteExecutor>> execs;
   std::unique_ptr<TaskPool> pool;
+  std::unique_ptr<TfliteModel> model;  // kept for the lazy executors
+  TfliteExecutorOptions exec_options;
+  int workers = 1;
+  void start_workers() {
+    if (pool) return;
+    while (int(execs.size()) < workers) execs.push_back(std::make_unique<TfliteExecutor>(*model, exec_options));
+    pool = std::make_unique<TaskPool>(workers);
+  }
   int landmarks = -1, flag = -1, heatmap = -1, world = -1;
   int hm_h = 0, hm_w = 0;
 };
@@ -61,9 +71,12 @@ PoseLandmarkModel::PoseLandmarkModel(const PoseLandmarkModelOptions& options)
   TfliteExecutorOptions eo;
   eo.outputs = {impl_->landmarks, impl_->flag, impl_->world};
   if (options.refine_with_heatmap && impl_->heatmap >= 0) eo.outputs.push_back(impl_->heatmap);
-  const int workers = std::max(1, options.workers);
-  for (int w = 0; w < workers; ++w) impl_->execs.push_back(std::make_unique<TfliteExecutor>(model, eo));
-  impl_->pool = std::make_unique<TaskPool>(workers);
+  impl_->execs.push_back(std::make_unique<TfliteExecutor>(model, eo));
+  impl_->workers = std::max(1, options.workers);
+  if (impl_->workers > 1) {
+    impl_->model = std::make_unique<TfliteModel>(model);
+    impl_->exec_options = eo;
+  }
 }
 
 PoseLandmarkModel::~PoseLandmarkModel() = default;
@@ -108,7 +121,12 @@ std::vector<std::pair<std::size_t, std::size_t>> split_batches(std::size_t n, st
 
 std::vector<PoseLandmarks> PoseLandmarkModel::run_batch(const cv::Mat& bgr, const std::vector<Roi>& rois) const {
   std::vector<PoseLandmarks> poses(rois.size());
-  const auto batches = split_batches(rois.size(), impl_->execs.size());
+  const auto batches = split_batches(rois.size(), std::size_t(impl_->workers));
+  if (batches.size() == 1) {
+    run_one_batch(*impl_->execs[0], bgr, rois, 0, rois.size(), poses);
+    return poses;
+  }
+  impl_->start_workers();
   impl_->pool->run(batches.size(), [&](std::size_t task, int worker) {
     const auto [begin, end] = batches[task];
     run_one_batch(*impl_->execs[std::size_t(worker)], bgr, rois, begin, end, poses);

@@ -1,6 +1,8 @@
 // BlazePose benchmarks (Google Benchmark):
 //   BM_PoseLandmark/{0,1,2}   landmark model lite / full / heavy on one 256×256 crop
 //                             (crop + model + post-processing)
+//   BM_PoseLandmarkPeople/N/M N people of one frame: one run each (M 0), batched (M 1),
+//                             batched and shared by M workers (M ≥ 2); see below
 //   BM_PoseDetector           detector on one 640×480 frame (letterbox + model + decode + NMS)
 //   BM_PoseEndToEnd           `oad2d pose` pipeline (run_pose_video: decode, DIS flow, tracking,
 //                             occlusion completion, npz/json, overlay.avi) on a 640×480 clip made
@@ -110,15 +112,20 @@ void BM_PoseLandmark(benchmark::State& state) {
 }
 BENCHMARK(BM_PoseLandmark)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The full model on N people of one frame: N single runs (args N, 0) against one batch of N
-// (args N, 1), at the threads of args[2]. Counters: people/s, and ms_per_extra_person = what
-// each person after the first adds, (T(N) − T(1)) / (N − 1), against the first's T(1).
+// The full model on N people of one frame, one intra-op thread (the streaming policy):
+//   args (N, 0)      N single runs, one after the other (the baseline: what tracking did)
+//   args (N, 1)      PoseLandmarkModel::run_batch, 1 worker (batches of ≤ kMaxLandmarkBatch)
+//   args (N, W ≥ 2)  run_batch shared by W workers (the default: W = cores)
+// Counters: people/s; the cost of each person after the first is (T(N) − T(1)) / (N − 1),
+// compared with T(1) in docs/speed.md.
 void BM_PoseLandmarkPeople(benchmark::State& state) {
   if (!models_present(state)) return;
   const int people = static_cast<int>(state.range(0));
-  const bool batched = state.range(1) != 0;
-  ov::PoseLandmarkModel model{ov::PoseLandmarkModelOptions{}};
-  oad2d::nn::configure_torch_threads(static_cast<int>(state.range(2)));
+  const int mode = static_cast<int>(state.range(1));
+  oad2d::nn::configure_torch_threads(1);
+  ov::PoseLandmarkModelOptions o;
+  o.workers = std::max(1, mode);
+  ov::PoseLandmarkModel model{o};
   cv::Mat img(480, 640, CV_8UC3);
   cv::randu(img, 0, 255);
   std::vector<ov::Roi> rois;
@@ -131,20 +138,19 @@ void BM_PoseLandmarkPeople(benchmark::State& state) {
     rois.push_back(roi);
   }
   auto run_all = [&] {
-    if (batched) return model.run_batch(img, rois);
+    if (mode > 0) return model.run_batch(img, rois);
     std::vector<ov::PoseLandmarks> out;
     for (const auto& r : rois) out.push_back(model.run(img, r));
     return out;
   };
-  run_all();  // warm-up
+  run_all();  // warm-up (and the extra workers' executors)
   for (auto _ : state) benchmark::DoNotOptimize(run_all());
-  state.SetLabel(batched ? "one batch" : "one run each");
+  state.SetLabel(mode == 0 ? "one run each" : mode == 1 ? "batched, 1 worker" : "batched, " + std::to_string(mode) + " workers");
   state.SetItemsProcessed(state.iterations() * people);
   state.counters["load1"] = load1();
-  state.counters["threads"] = oad2d::nn::torch_threads();
 }
 BENCHMARK(BM_PoseLandmarkPeople)
-    ->ArgsProduct({{1, 2, 3, 4, 8}, {0, 1}, {1, 2}})
+    ->ArgsProduct({{1, 2, 4, 8}, {0, 1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -27,7 +27,6 @@
 #include "oad2d/core/atomic_file.hpp"
 #include "oad2d/core/error.hpp"
 #include "oad2d/core/progress.hpp"
-#include "oad2d/core/runtime.hpp"
 #include "oad2d/core/model_dir.hpp"
 #include "oad2d/pipeline/report_html.hpp"
 #include "oad2d/pipeline/result_json.hpp"
@@ -308,7 +307,6 @@ void write_documents(const AnalyzeResult& result, const nlohmann::ordered_json& 
 }
 
 }  // namespace
-
 
 namespace {
 

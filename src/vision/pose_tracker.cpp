@@ -375,9 +375,9 @@ std::vector<TrackedPerson> PoseTracker::process(const Frame& frame, const FlowFi
 
   std::vector<Candidate> cands = track_existing(frame);
   // A track that has just been lost asks for the detector at once; while it stays lost (its
-  // carried ROI is retried every frame above) only every `lost_detect_interval` frames.
-  // Re-running it on every frame someone is away (out of view, behind someone) cost 5.5
-  // detector runs a frame on vtest.avi, 40 % of the front end (docs/speed.md).
+  // carried ROI is retried every frame above), every `lost_detect_interval` frames. The default,
+  // 1, is every frame: on vtest.avi that is 5.5 looks a frame, 40 % of the front end, and
+  // spacing them out finds people later (2: 8 % fewer poses; docs/speed.md).
   bool someone_just_lost = false, someone_lost = false;
   for (const auto& t : tracks_) {
     const bool found = std::any_of(cands.begin(), cands.end(),

@@ -7,9 +7,9 @@
 //   1. every live track runs the landmark model on its ROI from the previous frame;
 //      a pose flag < 0.5 loses the track for this frame;
 //   2. the detector runs on the full frame (and on the person proposals' crops, for small
-//      people) on the frame a track is lost, when there are none, and every
-//      `detect_interval` frames otherwise (a track that stays lost retries its carried ROI
-//      in step 1 every frame; the detector does not rerun for it every frame) — on a copy of the frame where the people already found are painted
+//      people) on the frame a track is lost, every `lost_detect_interval` frames while it
+//      stays lost (default: every frame), when there are none, and every `detect_interval`
+//      frames otherwise — on a copy of the frame where the people already found are painted
 //      over (the detector reports one person of a group), in up to `detection_rounds`
 //      rounds while new people turn up; a detection whose hip centre lies within `known_distance` × ROI side
 //      of a pose found in step 1 is that pose (ROIs of people standing side by side overlap

@@ -430,7 +430,7 @@ Detector Detector::load(const DetectorOptions& options) {
 
 ClipVerdict Detector::judge(const motion::Features& f) const { return judge_features(f, nullptr); }
 
-ClipVerdict Detector::judge_features(const motion::Features& f, const Motion* joints) const {
+std::vector<std::pair<std::int64_t, std::int64_t>> Detector::checked_plan(const motion::Features& f) const {
   if (f.frames < 1 || f.data.size() != static_cast<std::size_t>(f.frames) * motion::kFeatureDim)
     throw InputError("detect: features must be (T, 263), got " + std::to_string(f.data.size()) + " values for " +
                      std::to_string(f.frames) + " rows");
@@ -439,11 +439,16 @@ ClipVerdict Detector::judge_features(const motion::Features& f, const Motion* jo
       throw InputError("detect: feature row " + std::to_string(i / motion::kFeatureDim) + " column " +
                        std::to_string(i % motion::kFeatureDim) + " is not finite");
   const auto& o = impl_->o;
-  const auto plan = plan_windows(f.frames, rows_of(o.window_s), rows_of(o.stride_s), rows_of(o.min_window_s));
-  std::vector<std::string> texts;
-  std::vector<std::vector<int>> toks;
+  auto plan = plan_windows(f.frames, rows_of(o.window_s), rows_of(o.stride_s), rows_of(o.min_window_s));
   if (!impl_->describer && o.backend != "visual")
     throw UsageError("detect: this detector was loaded without a describer (describe = false); use judge_descriptions");
+  return plan;
+}
+
+ClipVerdict Detector::judge_features(const motion::Features& f, const Motion* joints) const {
+  const auto plan = checked_plan(f);
+  std::vector<std::string> texts;
+  std::vector<std::vector<int>> toks;
   if (impl_->describer) {
     for (auto& w : impl_->describer->describe(f, plan)) {
       texts.push_back(std::move(w.text));
@@ -470,6 +475,50 @@ ClipVerdict Detector::judge(const Motion& joints, motion::Features* features_out
   ClipVerdict v = judge_features(features, &joints);
   if (features_out) *features_out = std::move(features);
   return v;
+}
+
+std::vector<Detector::JudgeOutcome> Detector::judge_many(const std::vector<JudgeRequest>& requests) const {
+  const std::size_t n = requests.size();
+  std::vector<JudgeOutcome> out(n);
+  std::vector<motion::Features> features(n);
+  std::vector<std::vector<std::pair<std::int64_t, std::int64_t>>> plans(n);
+  std::vector<bool> ok(n, false);
+  std::vector<WindowDescriber::Request> windows;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!requests[k].joints) throw UsageError("detect: judge_many request without joints");
+    try {
+      require_finite_joints(*requests[k].joints);
+      features[k] = motion::compute_features(*requests[k].joints);
+      plans[k] = checked_plan(features[k]);
+      ok[k] = true;
+    } catch (const InputError& e) {
+      out[k].input_error = e.what();
+      continue;
+    }
+    if (impl_->describer)
+      for (const auto& [b, e] : plans[k]) windows.push_back({&features[k], b, e});
+  }
+  std::vector<WindowText> described;
+  if (impl_->describer && !windows.empty()) described = impl_->describer->describe_together(windows);
+  std::size_t next = 0;  // the first window of request k in `described`
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!ok[k]) continue;
+    std::vector<std::string> texts;
+    std::vector<std::vector<int>> toks;
+    if (impl_->describer)
+      for (std::size_t w = 0; w < plans[k].size(); ++w, ++next) {
+        texts.push_back(std::move(described[next].text));
+        toks.push_back(std::move(described[next].tokens));
+      }
+    try {
+      out[k].verdict = impl_->run(&features[k], plans[k], texts, toks, features[k].frames, requests[k].joints);
+    } catch (const InputError& e) {
+      out[k].input_error = e.what();
+      continue;
+    }
+    if (requests[k].features_out) *requests[k].features_out = std::move(features[k]);
+  }
+  return out;
 }
 
 ClipVerdict Detector::judge_descriptions(const std::vector<TimedText>& d, const motion::Features* features) const {

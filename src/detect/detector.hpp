@@ -157,6 +157,19 @@ class Detector {
   // second time). The kinematic check reads these joints, and their per-joint confidence when
   // present (a gait is not judged from feet that were out of view).
   ClipVerdict judge(const Motion& joints, motion::Features* features_out = nullptr) const;
+  // Several motions at once: judge(joints, features_out) for each, with the windows of all of
+  // them described in shared batches (the M2T decodes several people's windows together).
+  // Outcome k equals judge(*requests[k].joints, ...) to float round-off. A motion that judge()
+  // would refuse with an InputError gets the message in `input_error`; the others are judged.
+  struct JudgeRequest {
+    const Motion* joints = nullptr;
+    motion::Features* features_out = nullptr;
+  };
+  struct JudgeOutcome {
+    ClipVerdict verdict;
+    std::string input_error;  // non-empty: not judged (judge() would have thrown this)
+  };
+  std::vector<JudgeOutcome> judge_many(const std::vector<JudgeRequest>& requests) const;
   // Descriptions already made (text / llm backends only; UsageError for "visual"): one
   // window per entry, times as given.
   struct TimedText {
@@ -172,6 +185,7 @@ class Detector {
   struct Impl;
   explicit Detector(std::unique_ptr<Impl> impl);
   ClipVerdict judge_features(const motion::Features& features, const Motion* joints) const;
+  std::vector<std::pair<std::int64_t, std::int64_t>> checked_plan(const motion::Features& features) const;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -47,6 +47,16 @@ std::vector<WindowText> WindowDescriber::describe_many(const std::vector<Request
   return out;
 }
 
+std::vector<WindowText> WindowDescriber::describe_together(const std::vector<Request>& requests) const {
+  std::vector<language::Describer::MotionWindow> windows;
+  windows.reserve(requests.size());
+  for (const auto& r : requests) windows.push_back({r.features, r.begin, r.end});
+  std::vector<WindowText> out;
+  out.reserve(requests.size());
+  for (auto& w : impl_->d.describe_windows(windows)) out.push_back({std::move(w.text), std::move(w.tokens)});
+  return out;
+}
+
 nlohmann::ordered_json WindowDescriber::info() const {
   nlohmann::ordered_json j;
   j["m2t"] = impl_->d.m2t_identity().to_json();

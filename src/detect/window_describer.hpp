@@ -42,6 +42,10 @@ class WindowDescriber {
     std::int64_t begin, end;
   };
   std::vector<WindowText> describe_many(const std::vector<Request>& requests, std::size_t batch = 64) const;
+  // The same, but windows of different clips share batches too (several people judged at
+  // once by the analyze back end); the Describer's batch size. Item k equals the window
+  // described with its own clip's windows, to float round-off.
+  std::vector<WindowText> describe_together(const std::vector<Request>& requests) const;
 
   nlohmann::ordered_json info() const;  // {"m2t": {"dir","bytes","crc32"}, "vqvae": {...}}
 

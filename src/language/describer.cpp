@@ -97,6 +97,16 @@ std::vector<std::pair<std::int64_t, std::int64_t>> Describer::plan(std::int64_t 
                                stride_s > 0 ? seconds_to_rows(stride_s) : 0, frames_per_token());
 }
 
+namespace {
+
+void check_features(const motion::Features& f) {
+  if (f.frames < 0 || f.data.size() != static_cast<std::size_t>(f.frames) * kFeatureWidth)
+    throw InputError("features", "expected " + std::to_string(f.frames) + " rows of 263 values, got " +
+                                     std::to_string(f.data.size()) + " values");
+}
+
+}  // namespace
+
 std::vector<WindowDescription> Describer::describe(const motion::Features& features, double window_s,
                                                    double stride_s, int beam, double length_penalty) const {
   const auto windows = plan(features.frames, window_s, stride_s);
@@ -106,16 +116,27 @@ std::vector<WindowDescription> Describer::describe(const motion::Features& featu
 std::vector<WindowDescription> Describer::describe_rows(
     const motion::Features& f, const std::vector<std::pair<std::int64_t, std::int64_t>>& windows, int beam,
     double length_penalty) const {
-  if (f.frames < 0 || f.data.size() != static_cast<std::size_t>(f.frames) * kFeatureWidth)
-    throw InputError("features", "expected " + std::to_string(f.frames) + " rows of 263 values, got " +
-                                     std::to_string(f.data.size()) + " values");
+  std::vector<MotionWindow> all;
+  all.reserve(windows.size());
+  for (const auto& [b, e] : windows) all.push_back({&f, b, e});
+  if (all.empty()) check_features(f);  // a bad motion is an error even with no window
+  return describe_windows(all, beam, length_penalty);
+}
+
+std::vector<WindowDescription> Describer::describe_windows(const std::vector<MotionWindow>& windows, int beam,
+                                                           double length_penalty) const {
   if (beam < 1) throw UsageError("describe: the beam width must be >= 1");
   if (!(length_penalty >= 0) || !std::isfinite(length_penalty))
     throw UsageError("describe: the length penalty must be a number >= 0");
-  for (const auto& [b, e] : windows)
-    if (b < 0 || e <= b || e > f.frames)
-      throw UsageError("describe: window [" + std::to_string(b) + ", " + std::to_string(e) +
-                       ") is not inside the motion's " + std::to_string(f.frames) + " rows");
+  const motion::Features* checked = nullptr;
+  for (const auto& w : windows) {
+    if (!w.features) throw UsageError("describe: a window without its motion");
+    if (w.features != checked) check_features(*w.features);
+    checked = w.features;
+    if (w.begin < 0 || w.end <= w.begin || w.end > w.features->frames)
+      throw UsageError("describe: window [" + std::to_string(w.begin) + ", " + std::to_string(w.end) +
+                       ") is not inside the motion's " + std::to_string(w.features->frames) + " rows");
+  }
 
   const auto& model = impl_->model;
   DecodeOptions d = model.default_decode_options();
@@ -129,7 +150,8 @@ std::vector<WindowDescription> Describer::describe_rows(
   for (std::size_t first = 0; first < windows.size(); first += chunk) {
     const std::size_t last = std::min(windows.size(), first + chunk);
     std::vector<motion::Features> clips;
-    for (std::size_t i = first; i < last; ++i) clips.push_back(motion::slice_frames(f, {windows[i].first, windows[i].second}));
+    for (std::size_t i = first; i < last; ++i)
+      clips.push_back(motion::slice_frames(*windows[i].features, {windows[i].begin, windows[i].end}));
     const auto tok = impl_->vq.encode_batch(clips);
     std::vector<std::vector<int>> codes;
     for (const auto& t : tok) codes.emplace_back(t.begin(), t.end());
@@ -140,12 +162,12 @@ std::vector<WindowDescription> Describer::describe_rows(
       for (const auto& c : codes) hyps.push_back(model.describe(c, d));
     }
     for (std::size_t k = 0; k < codes.size(); ++k) {
-      const auto& [b, e] = windows[first + k];
+      const MotionWindow& mw = windows[first + k];
       WindowDescription w;
-      w.begin_row = b;
-      w.end_row = e;
-      w.start_s = static_cast<double>(b) / kFps;
-      w.end_s = static_cast<double>(e) / kFps;
+      w.begin_row = mw.begin;
+      w.end_row = mw.end;
+      w.start_s = static_cast<double>(mw.begin) / kFps;
+      w.end_s = static_cast<double>(mw.end) / kFps;
       w.text = model.readable(hyps[k].tokens);
       w.words = model.words(hyps[k].tokens);
       w.tokens = std::move(codes[k]);

@@ -89,6 +89,15 @@ class Describer {
   std::vector<WindowDescription> describe_rows(const motion::Features& features,
                                                const std::vector<std::pair<std::int64_t, std::int64_t>>& windows,
                                                int beam = 1, double length_penalty = 0) const;
+  // Windows of several motions at once, in order: windows of different motions share the
+  // tokenizer's and the decoder's batches (what a back end with several people to judge
+  // wants). Item k equals describe_rows(*windows[k].features, {window k}) to float round-off.
+  struct MotionWindow {
+    const motion::Features* features = nullptr;
+    std::int64_t begin = 0, end = 0;
+  };
+  std::vector<WindowDescription> describe_windows(const std::vector<MotionWindow>& windows, int beam = 1,
+                                                  double length_penalty = 0) const;
   // The windows describe() would use for a motion of `rows` feature rows.
   std::vector<std::pair<std::int64_t, std::int64_t>> plan(std::int64_t rows, double window_s, double stride_s) const;
 

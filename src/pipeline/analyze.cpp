@@ -127,21 +127,29 @@ class BackEndWorker {
   }
 
  private:
+  // Everyone waiting is judged together (analyze_people: their windows share the describer's
+  // batches), up to kMaxPeoplePerRound at a time.
+  static constexpr std::size_t kMaxPeoplePerRound = 16;
+
   void loop() {
     for (;;) {
-      std::unique_ptr<PersonBuffer> job;
+      std::vector<std::unique_ptr<PersonBuffer>> round;
       {
         std::unique_lock<std::mutex> lock(mutex_);
         cv_.wait(lock, [&] { return !jobs_.empty() || done_; });
         if (jobs_.empty()) return;
-        job = std::move(jobs_.front());
-        jobs_.pop_front();
+        while (!jobs_.empty() && round.size() < kMaxPeoplePerRound) {
+          round.push_back(std::move(jobs_.front()));
+          jobs_.pop_front();
+        }
       }
       if (error_) continue;  // drain after a failure
       try {
         const auto t0 = Clock::now();
-        results_.push_back(analyze_person(job->track(), job->thumbnails(), image_size_, detector_, params_));
-        spdlog::debug("analyze: person #{} judged in {:.2f} s", job->id(), seconds_since(t0));
+        std::vector<PersonJob> people;
+        for (const auto& job : round) people.push_back({&job->track(), &job->thumbnails()});
+        for (auto& r : analyze_people(people, image_size_, detector_, params_)) results_.push_back(std::move(r));
+        spdlog::debug("analyze: {} people judged together in {:.2f} s", round.size(), seconds_since(t0));
       } catch (...) {
         error_ = std::current_exception();
       }

@@ -115,6 +115,17 @@ struct PersonResult {
 PersonResult analyze_person(const vision::PersonTrack& track, const std::vector<ReportThumbnail>& thumbnails,
                             cv::Size image_size, const detect::Detector& detector, const BackEndParams& params);
 
+// Several people at once, in order: the same stages per person, but the windows of all their
+// segments are described in shared batches (Detector::judge_many), which is what the back end
+// does when several tracks close together (at the end of a video, say). Each result equals
+// analyze_person's for that person, to the float round-off of the shared batches.
+struct PersonJob {
+  const vision::PersonTrack* track = nullptr;
+  const std::vector<ReportThumbnail>* thumbnails = nullptr;
+};
+std::vector<PersonResult> analyze_people(const std::vector<PersonJob>& people, cv::Size image_size,
+                                         const detect::Detector& detector, const BackEndParams& params);
+
 // motion_<id>.npz of a judged person (atomic): "time_s" (T,), "joints" (T,22,3), "root" (T,3),
 // "confidence" (T,), "joint_confidence" (T,22), "segment" (T,) int32, "features" (N,263),
 // "tokens" (K,) int32, "token_window" (K,) int32.

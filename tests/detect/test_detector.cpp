@@ -428,3 +428,46 @@ TEST(Detector, RealOrdinaryCaptureIsNormal) {
     }
   }
 }
+
+// judge_many describes several motions' windows in shared batches: each outcome is what
+// judge() gives that motion alone, and a motion judge() refuses is reported, not thrown.
+TEST(Detector, JudgeManyGivesEachMotionWhatJudgeGivesIt) {
+  d::DetectorOptions o;
+  const std::string models = oad2d::test::source_dir() + "/models/";
+  o.text_model_dir = models + "detector-text";
+  o.visual_model_dir = models + "detector-visual";
+  o.m2t_dir = models + "m2t";
+  o.vqvae_dir = models + "vqvae";
+  const auto det = d::Detector::load(o);
+  using A = oad2d::synth::ActionId;
+  std::vector<oad2d::Motion> motions;
+  motions.push_back(oad2d::synth::generate_chain(21, 0, {A::Walk, A::FallingDown}, 1).joints);
+  motions.push_back(oad2d::synth::generate_chain(21, 1, {A::SitDown}, 0).joints);
+  oad2d::Motion too_short = motions[1];
+  too_short.positions.resize(5 * 22 * 3);  // 5 frames: fewer than a window needs
+  motions.push_back(too_short);
+  motions.push_back(oad2d::synth::generate_chain(21, 2, {A::Walk, A::Drink}, 1).joints);
+  std::vector<oad2d::motion::Features> features(motions.size());
+  std::vector<d::Detector::JudgeRequest> requests;
+  for (std::size_t k = 0; k < motions.size(); ++k) requests.push_back({&motions[k], &features[k]});
+  const auto outcomes = det.judge_many(requests);
+  ASSERT_EQ(outcomes.size(), motions.size());
+  EXPECT_FALSE(outcomes[2].input_error.empty());
+  EXPECT_THROW(det.judge(motions[2]), oad2d::InputError);
+  for (std::size_t k : {0u, 1u, 3u}) {
+    ASSERT_TRUE(outcomes[k].input_error.empty()) << outcomes[k].input_error;
+    oad2d::motion::Features alone_features;
+    const auto alone = det.judge(motions[k], &alone_features);
+    const auto& v = outcomes[k].verdict;
+    EXPECT_EQ(v.verdict.label, alone.verdict.label) << k;
+    EXPECT_EQ(v.verdict.condition, alone.verdict.condition) << k;
+    EXPECT_NEAR(v.verdict.p_abnormal, alone.verdict.p_abnormal, 1e-5) << k;
+    ASSERT_EQ(v.windows.size(), alone.windows.size()) << k;
+    for (std::size_t w = 0; w < v.windows.size(); ++w) {
+      EXPECT_EQ(v.windows[w].description, alone.windows[w].description) << k << " window " << w;
+      EXPECT_EQ(v.windows[w].tokens, alone.windows[w].tokens) << k << " window " << w;
+    }
+    EXPECT_EQ(features[k].data, alone_features.data) << k;
+  }
+  EXPECT_TRUE(det.judge_many({}).empty());
+}

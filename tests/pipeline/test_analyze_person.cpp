@@ -187,3 +187,50 @@ TEST(AnalyzePerson, MotionFileHoldsJointsFeaturesAndTokens) {
 
 }  // namespace
 }  // namespace oad2d::pipeline
+
+namespace oad2d::pipeline {
+namespace {
+
+// The back end judges everyone waiting together (their windows share the describer's
+// batches): each person's result must be what they get alone. Greedy argmax over the same
+// logits up to float round-off: the verdicts, texts and spans must agree exactly, the
+// probabilities to 1e-5.
+TEST(AnalyzePerson, PeopleJudgedTogetherGetWhatEachGetsAlone) {
+  std::vector<PersonBuffer> buffers;
+  buffers.push_back(buffer_from(
+      synth::generate_chain(11, 1, {synth::ActionId::Walk, synth::ActionId::FallingDown}, 1).joints, 3.0, 0));
+  buffers.push_back(buffer_from(synth::generate_chain(12, 7, {synth::ActionId::SitDown}, 0).joints, 0.5, 1));
+  Motion shortened = synth::generate_chain(13, 0, {synth::ActionId::Walk}, 0).joints;
+  shortened.positions.resize(10 * 22 * 3);  // 0.5 s: not judged
+  buffers.push_back(buffer_from(shortened, 0, 2));
+  buffers.push_back(buffer_from(synth::generate_chain(12, 3, {synth::ActionId::PickUp}, 0).joints, 1.0, 3));
+  std::vector<PersonJob> jobs;
+  for (const auto& b : buffers) jobs.push_back({&b.track(), &b.thumbnails()});
+  const auto together = analyze_people(jobs, {640, 480}, models().detector, params());
+  ASSERT_EQ(together.size(), buffers.size());
+  for (std::size_t k = 0; k < buffers.size(); ++k) {
+    const PersonResult alone = analyze(buffers[k]);
+    auto a = person_json(alone), t = person_json(together[k]);  // not const: a missing key reads as null
+    EXPECT_EQ(t["id"].dump(), a["id"].dump());
+    EXPECT_EQ(t["status"].dump(), a["status"].dump()) << k;
+    EXPECT_EQ(t["verdict"]["label"].dump(), a["verdict"]["label"].dump()) << k;
+    EXPECT_EQ(t["verdict"]["start_s"].dump(), a["verdict"]["start_s"].dump()) << k;
+    EXPECT_EQ(t["verdict"]["end_s"].dump(), a["verdict"]["end_s"].dump()) << k;
+    ASSERT_EQ(t["windows"].size(), a["windows"].size()) << k;
+    if (k != 2) EXPECT_GE(a["windows"].size(), 1u) << k;
+    for (std::size_t w = 0; w < a["windows"].size(); ++w) {
+      EXPECT_EQ(t["windows"][w]["description"].dump(), a["windows"][w]["description"].dump()) << k << " window " << w;
+      EXPECT_EQ(t["windows"][w]["label"].dump(), a["windows"][w]["label"].dump()) << k << " window " << w;
+      EXPECT_EQ(t["windows"][w]["tokens"].dump(), a["windows"][w]["tokens"].dump()) << k << " window " << w;
+      if (a["windows"][w]["p_abnormal"].is_number())
+        EXPECT_NEAR(t["windows"][w]["p_abnormal"].get<double>(), a["windows"][w]["p_abnormal"].get<double>(), 1e-5);
+    }
+    EXPECT_EQ(together[k].tokens, alone.tokens) << k;
+    EXPECT_EQ(together[k].features.size(), alone.features.size()) << k;
+  }
+  EXPECT_FALSE(together[2].judged());
+  EXPECT_TRUE(together[0].judged());
+}
+
+}  // namespace
+}  // namespace oad2d::pipeline

@@ -60,6 +60,8 @@ Workload command_workload(const CLI::App& app);
 // passive and re-executes the program with the same arguments (≈ 0.5 s, once, for bulk
 // commands only). A caller's own OMP_WAIT_POLICY is kept. Returns only when no re-execution
 // was needed or it failed.
-void wait_passively_if_threaded(const ThreadPolicy& policy, char** argv);
+void wait_passively_if_threaded(const ThreadPolicy& policy, const CLI::App& app, char** argv);
+// False for the commands that load no network (eval-pose, eval-text, eval-cls, synth-motion).
+bool command_runs_networks(const CLI::App& app);
 
 }  // namespace oad2d::cli

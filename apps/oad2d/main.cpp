@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
                              : verbose ? oad2d::Verbosity::Verbose
                                        : oad2d::Verbosity::Normal);
     const oad2d::ThreadPolicy policy = oad2d::thread_policy(threads, oad2d::cli::command_workload(app));
-    oad2d::cli::wait_passively_if_threaded(policy, argv);  // may re-execute this program
+    oad2d::cli::wait_passively_if_threaded(policy, app, argv);  // may re-execute this program
     oad2d::nn::apply_thread_policy(policy);
     spdlog::debug("threads: {} ({}), {} intra-op per network", policy.threads, policy.source, policy.intra_op);
     if (quiet) oad2d::set_progress_enabled(false);

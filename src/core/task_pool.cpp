@@ -6,7 +6,17 @@
 namespace oad2d {
 
 TaskPool::TaskPool(int workers) {
-  for (int w = 1; w < workers; ++w) threads_.emplace_back([this, w] { worker_loop(w); });
+  try {
+    for (int w = 1; w < workers; ++w) threads_.emplace_back([this, w] { worker_loop(w); });
+  } catch (...) {  // the threads already started must be joined before the error leaves
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stopping_ = true;
+    }
+    work_ready_.notify_all();
+    for (auto& t : threads_) t.join();
+    throw;
+  }
 }
 
 TaskPool::~TaskPool() {
@@ -58,7 +68,15 @@ void TaskPool::worker_loop(int worker) {
 void TaskPool::run(std::size_t n, const Task& task) {
   if (n == 0) return;
   if (threads_.empty() || n == 1) {  // nothing to share: no locking, no wake-ups
-    for (std::size_t k = 0; k < n; ++k) task(k, 0);
+    std::exception_ptr first;
+    for (std::size_t k = 0; k < n; ++k) {
+      try {
+        task(k, 0);
+      } catch (...) {
+        if (!first) first = std::current_exception();
+      }
+    }
+    if (first) std::rethrow_exception(first);
     return;
   }
   {

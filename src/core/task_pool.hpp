@@ -16,6 +16,7 @@
 // in the caller (the other tasks still run to the end). Not reentrant: one run() at a time.
 #include <condition_variable>
 #include <cstddef>
+#include <cstdint>
 #include <exception>
 #include <functional>
 #include <mutex>

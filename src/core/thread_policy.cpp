@@ -15,12 +15,14 @@ namespace oad2d {
 
 namespace {
 
+constexpr int kMaxThreads = 4096;
+
 int parse_env_threads(const char* value) {
   const std::string s(value);
   char* end = nullptr;
   errno = 0;
   const long n = std::strtol(s.c_str(), &end, 10);
-  if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE || n < 0 || n > 4096)
+  if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE || n < 0 || n > kMaxThreads)
     throw UsageError(std::string(kThreadsEnv) + "='" + s + "': expected a whole number of threads ≥ 0 (0 = every core)");
   return static_cast<int>(n);
 }
@@ -36,7 +38,9 @@ ThreadPolicy resolve_thread_policy(std::optional<int> flag, const char* env, Wor
   if (cores < 1) cores = 1;
   ThreadPolicy p;
   if (flag) {
-    if (*flag < 0) throw UsageError("--threads " + std::to_string(*flag) + ": expected ≥ 0 (0 = every core)");
+    if (*flag < 0 || *flag > kMaxThreads)
+      throw UsageError("--threads " + std::to_string(*flag) + ": expected a whole number of threads from 0 to " +
+                       std::to_string(kMaxThreads) + " (0 = every core)");
     p = {all_cores_if_zero(*flag, cores), 1, "--threads"};
   } else if (env && *env) {
     p = {all_cores_if_zero(parse_env_threads(env), cores), 1, kThreadsEnv};
@@ -54,7 +58,13 @@ ThreadPolicy thread_policy(std::optional<int> flag, Workload workload) {
   const char* env = std::getenv(kThreadsEnv);
   const bool sample = workload == Workload::Bulk && !flag && !(env && *env);
   const int cores = hardware_threads();
-  return resolve_thread_policy(flag, env, workload, cores, sample ? idle_cores_now() : cores);
+  int idle = cores;
+  if (sample) {
+    const char* decided = std::getenv(kDecidedThreadsEnv);
+    const int n = decided ? std::atoi(decided) : 0;
+    idle = n > 0 ? n : idle_cores_now();
+  }
+  return resolve_thread_policy(flag, env, workload, cores, idle);
 }
 
 namespace {

@@ -39,6 +39,9 @@ struct ThreadPolicy {
 };
 
 inline constexpr const char* kThreadsEnv = "OAD2D_THREADS";
+// Set by the CLI for the copy of itself it re-executes (see wait_passively_if_threaded): the
+// bulk default the parent already sampled, so that both decide the same.
+inline constexpr const char* kDecidedThreadsEnv = "OAD2D_DECIDED_BULK_THREADS";
 
 // `flag`: the --threads value when given. `env`: OAD2D_THREADS's value or nullptr; a value
 // that is not a whole number ≥ 0 is a UsageError naming the variable. `cores` ≥ 1;

@@ -499,7 +499,27 @@ std::vector<Detector::JudgeOutcome> Detector::judge_many(const std::vector<Judge
       for (const auto& [b, e] : plans[k]) windows.push_back({&features[k], b, e});
   }
   std::vector<WindowText> described;
-  if (impl_->describer && !windows.empty()) described = impl_->describer->describe_together(windows);
+  if (impl_->describer && !windows.empty()) {
+    try {
+      described = impl_->describer->describe_together(windows);
+    } catch (const InputError&) {
+      // Find the motion at fault: describe each alone, so that only it is not judged.
+      described.clear();
+      std::size_t w = 0;
+      for (std::size_t k = 0; k < n; ++k) {
+        if (!ok[k]) continue;
+        const std::vector<WindowDescriber::Request> mine(windows.begin() + std::ptrdiff_t(w),
+                                                         windows.begin() + std::ptrdiff_t(w + plans[k].size()));
+        w += plans[k].size();
+        try {
+          for (auto& t : impl_->describer->describe_together(mine)) described.push_back(std::move(t));
+        } catch (const InputError& e) {
+          out[k].input_error = e.what();
+          ok[k] = false;
+        }
+      }
+    }
+  }
   std::size_t next = 0;  // the first window of request k in `described`
   for (std::size_t k = 0; k < n; ++k) {
     if (!ok[k]) continue;

@@ -104,10 +104,10 @@ PoseLandmarks PoseLandmarkModel::run(const cv::Mat& bgr, const Roi& roi) const {
 
 namespace {
 
-// [begin, end) of each batch: as few batches as the size limit allows but at least one per
-// worker, of sizes that differ by at most one.
-std::vector<std::pair<std::size_t, std::size_t>> split_batches(std::size_t n, std::size_t workers) {
-  const std::size_t count = std::min(n, std::max(workers, (n + kMaxLandmarkBatch - 1) / kMaxLandmarkBatch));
+// [begin, end) of each batch: as few batches as the size limit `most` allows but at least one
+// per worker, of sizes that differ by at most one.
+std::vector<std::pair<std::size_t, std::size_t>> split_batches(std::size_t n, std::size_t workers, std::size_t most) {
+  const std::size_t count = std::min(n, std::max(workers, (n + most - 1) / most));
   std::vector<std::pair<std::size_t, std::size_t>> out;
   for (std::size_t k = 0, begin = 0; k < count; ++k) {
     const std::size_t size = n / count + (k < n % count ? 1 : 0);
@@ -120,8 +120,11 @@ std::vector<std::pair<std::size_t, std::size_t>> split_batches(std::size_t n, st
 }  // namespace
 
 std::vector<PoseLandmarks> PoseLandmarkModel::run_batch(const cv::Mat& bgr, const std::vector<Roi>& rois) const {
+  if (rois.empty()) return {};
   std::vector<PoseLandmarks> poses(rois.size());
-  const auto batches = split_batches(rois.size(), std::size_t(impl_->workers));
+  // A model whose graph cannot take a batch (a user's --landmark-model) runs one crop a call.
+  const std::size_t most = impl_->execs[0]->batchable() ? kMaxLandmarkBatch : 1;
+  const auto batches = split_batches(rois.size(), std::size_t(impl_->workers), most);
   if (batches.size() == 1) {
     run_one_batch(*impl_->execs[0], bgr, rois, 0, rois.size(), poses);
     return poses;

@@ -61,6 +61,9 @@ RotatedRoi roi_pixels(const TrackedPerson& person, cv::Size frame_size) {
   return r;
 }
 
+// A frame's detector looks: the full frame and the motion proposals' crops (a handful).
+constexpr int kMaxDetectorWorkers = 8;
+
 struct PoseStream::Impl {
   PoseVideoOptions options;
   std::unique_ptr<PoseDetector> detector;
@@ -84,12 +87,13 @@ struct PoseStream::Impl {
     PoseDetectorOptions dopt;
     dopt.model_path = o.detector_model;
     dopt.min_score = o.detector_min_score;
-    dopt.workers = threads;
+    // More workers than a frame has tasks would only hold idle copies of the networks.
+    dopt.workers = std::min(threads, kMaxDetectorWorkers);
     detector = std::make_unique<PoseDetector>(dopt);
     PoseLandmarkModelOptions lopt;
     lopt.model_path = o.landmark_model;
     lopt.complexity = o.model;
-    lopt.workers = threads;
+    lopt.workers = std::max(1, std::min(threads, o.tracker.max_people));
     landmarks = std::make_unique<PoseLandmarkModel>(lopt);
     detector_path = detector->model_path();
     landmark_path = landmarks->model_path();

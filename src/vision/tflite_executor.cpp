@@ -8,6 +8,7 @@
 #include <cstring>
 #include <map>
 
+#include <ATen/Parallel.h>
 #include <c10/core/InferenceMode.h>
 
 #include "oad2d/core/error.hpp"
@@ -86,7 +87,7 @@ struct TfliteExecutor::Impl {
   // `given` is `declared` with its leading 1 replaced by `batch` (when the model batches).
   bool shape_accepted(const std::vector<std::int64_t>& given, const std::vector<std::int64_t>& declared,
                       std::int64_t batch) const {
-    if (given == declared) return true;
+    if (given == declared && (declared.empty() || given[0] == batch)) return true;
     if (!batchable || batch < 1 || given.size() != declared.size() || given.empty() || given[0] != batch) return false;
     return std::equal(given.begin() + 1, given.end(), declared.begin() + 1);
   }
@@ -110,6 +111,11 @@ bool leading_axis_is_batch(const TfliteModel& m) {
     const auto& in = tensors[std::size_t(op.inputs[0])].shape;
     const auto& out = tensors[std::size_t(op.outputs[0])].shape;
     if (op.opcode == tflite_op::RESHAPE && (in.empty() || out.empty() || in[0] != out[0])) return false;
+    if (op.opcode == tflite_op::ADD && op.inputs.size() == 2 && op.inputs[1] >= 0 &&
+        tensors[std::size_t(op.inputs[1])].shape.size() != in.size())
+      return false;  // broadcasting across ranks would move the batch axis
+    if (op.opcode == tflite_op::PAD && (in.size() != out.size() || in.empty() || in[0] != out[0]))
+      return false;  // pads the batch axis
     if (op.opcode == tflite_op::CONCATENATION) {
       std::int64_t axis = op.options.axis;
       if (axis < 0) axis += std::int64_t(out.size());
@@ -301,11 +307,16 @@ TfliteExecutor::Impl::Impl(const TfliteModel& m, const TfliteExecutorOptions& op
     if (now_const[std::size_t(outputs[j].index)]) const_outputs[j] = values[std::size_t(outputs[j].index)];
   for (auto& v : values) v = Value{};
   profiling = options.profile;
-  batchable = leading_axis_is_batch(m);
+  // A constant graph output would come back with one row whatever the batch.
+  batchable = leading_axis_is_batch(m) &&
+              std::none_of(const_outputs.begin(), const_outputs.end(), [](const Value& v) { return v.t.defined(); });
   step_seconds.assign(profiling ? steps.size() : 0, 0.0);
 }
 
 std::vector<at::Tensor> TfliteExecutor::Impl::run(const std::vector<at::Tensor>& in) {
+  // OpenMP's thread count is per thread: a worker thread (TaskPool) that calls a oneDNN kernel
+  // directly would otherwise get an all-cores team instead of the configured count.
+  at::internal::lazy_init_num_threads();
   c10::InferenceMode guard;
   if (in.size() != inputs.size())
     throw InputError(name, std::to_string(in.size()) + " inputs given, the model takes " + std::to_string(inputs.size()));

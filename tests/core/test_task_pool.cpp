@@ -67,3 +67,15 @@ TEST(TaskPool, ATaskErrorReachesTheCallerAfterTheOthersFinish) {
   pool.run(3, [&](std::size_t, int) { ++again; });
   EXPECT_EQ(again.load(), 3);
 }
+
+TEST(TaskPool, InlineRunsStillRunEveryTaskWhenOneThrows) {
+  oad2d::TaskPool pool(1);
+  int finished = 0;
+  EXPECT_THROW(pool.run(4,
+                        [&](std::size_t task, int) {
+                          if (task == 1) throw std::runtime_error("task 1 failed");
+                          ++finished;
+                        }),
+               std::runtime_error);
+  EXPECT_EQ(finished, 3);
+}

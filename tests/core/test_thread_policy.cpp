@@ -64,4 +64,5 @@ TEST(ThreadPolicy, BadValuesAreUsageErrorsNamingTheirSource) {
     }
   }
   EXPECT_THROW(resolve_thread_policy(-2, nullptr, Workload::Streaming, 2, 2), oad2d::UsageError);
+  EXPECT_THROW(resolve_thread_policy(100000, nullptr, Workload::Streaming, 2, 2), oad2d::UsageError);
 }

@@ -526,3 +526,24 @@ TEST(TfliteOps, AModelThatMixesTheBatchAxisRunsBatchOneOnly) {
     EXPECT_NE(std::string(e.what()).find("cannot run a batch"), std::string::npos) << e.what();
   }
 }
+
+TEST(TfliteOps, BatchesRefusedWhereTheGraphOrTheInputsDisagree) {
+  {  // a PAD of the leading axis makes the graph unbatchable
+    TfliteBuilder b;
+    const int x = b.tensor("x", {1, 2, 2, 1}), pads = b.constant_i32("pads", {4, 2}, {1, 0, 0, 0, 0, 0, 0, 0});
+    const int y = b.tensor("y", {2, 2, 2, 1});
+    b.op(op::PAD, {x, pads}, {y});
+    vi::TfliteExecutor exec(vi::TfliteModel::parse(b.finish({x}, {y}), "padn.tflite"));
+    EXPECT_FALSE(exec.batchable());
+  }
+  {  // two inputs must carry the same batch
+    TfliteBuilder b;
+    const int x = b.tensor("x", {1, 2, 2, 3}), y = b.tensor("y", {1, 2, 2, 3}), z = b.tensor("z", {1, 2, 2, 3});
+    b.op(op::ADD, {x, y}, {z}, opt::Add, oad2d::test::activation_options(0));
+    vi::TfliteExecutor exec(vi::TfliteModel::parse(b.finish({x, y}, {z}), "add2.tflite"));
+    ASSERT_TRUE(exec.batchable());
+    const auto two = array_of(random_values(24, 50), {2, 2, 2, 3}), one = array_of(random_values(12, 51), {1, 2, 2, 3});
+    EXPECT_NO_THROW(exec.run({two, two}));
+    EXPECT_THROW(exec.run({two, one}), oad2d::InputError);
+  }
+}

@@ -28,9 +28,9 @@ import contextlib
 import json
 import os
 import statistics
-import subprocess
 import sys
-import time
+
+import ref_common
 
 # The architecture flags of README.md's "VQ training" command (python3 train_vq.py ...).
 README_VQ_FLAGS = ['--nb-code', '512', '--down-t', '2', '--depth', '3', '--dilation-growth-rate', '3',
@@ -39,28 +39,11 @@ README_VQ_FLAGS = ['--nb-code', '512', '--down-t', '2', '--depth', '3', '--dilat
 
 def parse_args():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument('--repo', required=True, help='checkout of github.com/Mael-zys/T2M-GPT')
-    p.add_argument('--commit', default=None, help='commit of the checkout (default: git rev-parse HEAD in --repo)')
-    p.add_argument('--threads', type=int, default=1, help='default for both pools below')
-    p.add_argument('--torch-threads', type=int, default=None,
-                   help="torch intra-op (OpenMP) threads (default --threads)")
-    p.add_argument('--blas-threads', type=int, default=None,
-                   help="OpenBLAS threads (default --threads); Debian's torch calls OpenBLAS (pthreads) for "
-                        "GEMMs, a pool separate from torch's OpenMP one")
+    ref_common.add_common_args(p, 'checkout of github.com/Mael-zys/T2M-GPT')
     p.add_argument('--frames', type=int, default=200, help='frames of 263-d features in the clip')
     p.add_argument('--repeats', type=int, default=20)
     p.add_argument('--warmup', type=int, default=3)
     return p.parse_args()
-
-
-def repo_commit(repo, given):
-    if given:
-        return given
-    try:
-        return subprocess.run(['git', '-C', repo, 'rev-parse', 'HEAD'], capture_output=True, text=True,
-                              check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return None
 
 
 @contextlib.contextmanager
@@ -90,17 +73,7 @@ def their_options(repo):
 
 def main():
     a = parse_args()
-    intra = a.torch_threads or a.threads
-    blas = a.blas_threads or a.threads
-    # Before torch loads. Debian's python3-torch is built with BLAS_INFO=generic and runs GEMMs in
-    # OpenBLAS (openblas-pthread), whose thread count torch.set_num_threads does not set.
-    os.environ['OMP_NUM_THREADS'] = os.environ['MKL_NUM_THREADS'] = str(intra)
-    os.environ['OPENBLAS_NUM_THREADS'] = str(blas)
-    import torch
-    torch.set_num_threads(intra)
-
-    repo = os.path.abspath(a.repo)
-    sys.path.insert(0, repo)
+    torch, blas, repo = ref_common.start_torch(a)
     import models.vqvae as vqvae  # T2M-GPT models/vqvae.py
     args = their_options(repo)
 
@@ -120,14 +93,7 @@ def main():
     x = torch.randn(1, a.frames, dim)
     with torch.no_grad():
         idx = net.encode(x)
-        for _ in range(a.warmup):
-            net.encode(x)
-        times, cpu = [], []
-        for _ in range(a.repeats):
-            c0, t0 = time.process_time(), time.perf_counter()
-            net.encode(x)
-            times.append((time.perf_counter() - t0) * 1e3)
-            cpu.append((time.process_time() - c0) * 1e3)
+        times, cpu = ref_common.time_calls(lambda: net.encode(x), a.warmup, a.repeats)
 
     print('T2M-GPT VQ-VAE: timed HumanVQVAE.encode (models/vqvae.py:104) on one clip of %d x %d features, '
           'batch 1: conv encoder (%d params) + nearest of %d codes -> %d indices; %d repeats, median %.2f ms '
@@ -140,7 +106,7 @@ def main():
                dilation_growth_rate=args.dilation_growth_rate, vq_act=args.vq_act, vq_norm=args.vq_norm,
                quantizer=args.quantizer, frames=a.frames, codes_out=int(idx.shape[1]), batch=1,
                encoder_params=n_params, repeats=a.repeats, warmup=a.warmup, torch=torch.__version__)
-    print(json.dumps({'reference': 'T2M-GPT', 'commit': repo_commit(repo, a.commit),
+    print(json.dumps({'reference': 'T2M-GPT', 'commit': ref_common.repo_commit(repo, a.commit),
                       'ms_per_clip': round(statistics.median(times), 3),
                       'ms_min': round(min(times), 3),
                       'cpu_ms': round(statistics.median(cpu), 3),  # process CPU time: ~threads x ms when all cores busy

@@ -25,21 +25,14 @@ import json
 import os
 import pickle
 import statistics
-import subprocess
 import sys
-import time
+
+import ref_common
 
 
 def parse_args():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument('--repo', required=True, help='checkout of github.com/EricGuo5513/TM2T')
-    p.add_argument('--commit', default=None, help='commit of the checkout (default: git rev-parse HEAD in --repo)')
-    p.add_argument('--threads', type=int, default=1, help='default for both pools below')
-    p.add_argument('--torch-threads', type=int, default=None,
-                   help="torch intra-op (OpenMP) threads (default --threads)")
-    p.add_argument('--blas-threads', type=int, default=None,
-                   help="OpenBLAS threads (default --threads); Debian's torch calls OpenBLAS (pthreads) for "
-                        "GEMMs, a pool separate from torch's OpenMP one")
+    ref_common.add_common_args(p, 'checkout of github.com/EricGuo5513/TM2T')
     p.add_argument('--words', type=int, default=16, help='output words per sentence (exact, eos never ends it)')
     p.add_argument('--tokens', type=int, default=20, help='motion codes in the source sequence')
     p.add_argument('--repeats', type=int, default=10)
@@ -79,29 +72,9 @@ def text_vocab(repo):
             'txt_end_idx': word2idx['eos']}
 
 
-def repo_commit(repo, given):
-    if given:
-        return given
-    try:
-        return subprocess.run(['git', '-C', repo, 'rev-parse', 'HEAD'], capture_output=True, text=True,
-                              check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return None
-
-
 def main():
     a = parse_args()
-    intra = a.torch_threads or a.threads
-    blas = a.blas_threads or a.threads
-    # Before torch loads. Debian's python3-torch is built with BLAS_INFO=generic and runs GEMMs in
-    # OpenBLAS (openblas-pthread), whose thread count torch.set_num_threads does not set.
-    os.environ['OMP_NUM_THREADS'] = os.environ['MKL_NUM_THREADS'] = str(intra)
-    os.environ['OPENBLAS_NUM_THREADS'] = str(blas)
-    import torch
-    torch.set_num_threads(intra)
-
-    repo = os.path.abspath(a.repo)
-    sys.path.insert(0, repo)
+    torch, blas, repo = ref_common.start_torch(a)
     from networks.transformer import TransformerV2  # TM2T networks/transformer.py:317
     from networks.translator import Translator      # TM2T networks/translator.py:6
 
@@ -161,19 +134,8 @@ def main():
     with torch.no_grad():
         out = describe()
         assert len(out) == a.words + 1, (len(out), a.words)  # sos + exactly W words
-        for _ in range(a.warmup):
-            describe()
-        times, cpu = [], []
-        for _ in range(a.repeats):
-            c0, t0 = time.process_time(), time.perf_counter()
-            describe()
-            times.append((time.perf_counter() - t0) * 1e3)
-            cpu.append((time.process_time() - c0) * 1e3)
-        enc_times = []
-        for _ in range(max(3, a.repeats)):
-            t0 = time.perf_counter()
-            encoder_only()
-            enc_times.append((time.perf_counter() - t0) * 1e3)
+        times, cpu = ref_common.time_calls(describe, a.warmup, a.repeats)
+        enc_times, _ = ref_common.time_calls(encoder_only, 0, max(3, a.repeats))
 
     print('TM2T m2t: timed %s: encoder over %d source positions (%d codes%s), then %d decoder passes '
           'over prefixes of 1..%d positions (whole prefix recomputed each step, no KV cache), '
@@ -185,7 +147,7 @@ def main():
                decoding='greedy TransformerV2.sample' if a.beam <= 0 else 'beam Translator',
                kv_cache=False, n_params=n_params, repeats=a.repeats, warmup=a.warmup,
                torch=torch.__version__)
-    print(json.dumps({'reference': 'TM2T', 'commit': repo_commit(repo, a.commit),
+    print(json.dumps({'reference': 'TM2T', 'commit': ref_common.repo_commit(repo, a.commit),
                       'ms_per_sentence': round(statistics.median(times), 3),
                       'ms_encoder': round(statistics.median(enc_times), 3),
                       'ms_min': round(min(times), 3),

@@ -37,6 +37,8 @@
 
 namespace oad2d::vision {
 
+class TfliteExecutor;
+
 // ---- SSD anchors (MediaPipe SsdAnchorsCalculator) ------------------------------------------
 
 struct SsdAnchorOptions {
@@ -144,8 +146,8 @@ class PoseDetector {
   const std::string& model_path() const { return model_path_; }
 
  private:
-  std::vector<Detection> run(const cv::Mat& bgr_region, int worker) const;
-  std::vector<Detection> region_detections(const cv::Mat& bgr, cv::Rect region, int worker) const;
+  std::vector<Detection> run(const cv::Mat& bgr_region, TfliteExecutor& exec) const;
+  std::vector<Detection> region_detections(const cv::Mat& bgr, cv::Rect region, TfliteExecutor& exec) const;
 
   PoseDetectorOptions options_;
   std::string model_path_;

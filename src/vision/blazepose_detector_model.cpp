@@ -4,11 +4,11 @@
 #include <cstring>
 
 #include "oad2d/core/error.hpp"
-#include "oad2d/core/task_pool.hpp"
 #include "oad2d/vision/blazepose_detector.hpp"
 #include "oad2d/vision/image_ops.hpp"
 #include "oad2d/vision/model_paths.hpp"
 #include "oad2d/vision/tflite_executor.hpp"
+#include "oad2d/vision/worker_executors.hpp"
 
 namespace oad2d::vision {
 namespace {
@@ -27,17 +27,7 @@ int find_output(const std::vector<TfliteTensorInfo>& outs, std::int64_t boxes, s
 }  // namespace
 
 struct PoseDetector::Impl {
-  std::unique_ptr<TfliteExecutor> exec;               // worker 0's
-  std::vector<std::unique_ptr<TfliteExecutor>> more;  // workers 1.., built on first need
-  std::unique_ptr<TaskPool> pool;
-  std::unique_ptr<TfliteModel> model;                 // kept for them
-  int workers = 1;
-  TfliteExecutor& executor(int worker) { return worker == 0 ? *exec : *more[std::size_t(worker - 1)]; }
-  void start_workers() {
-    if (pool) return;
-    while (int(more.size()) + 1 < workers) more.push_back(std::make_unique<TfliteExecutor>(*model));
-    pool = std::make_unique<TaskPool>(workers);
-  }
+  std::unique_ptr<WorkerExecutors> execs;  // one executor per worker
   int boxes_output = -1, scores_output = -1;
   DetectionDecodeOptions decode;
 };
@@ -48,16 +38,14 @@ PoseDetector::PoseDetector(const PoseDetectorOptions& options)
   model_path_ = options.model_path.empty() ? pose_detector_model_path() : options.model_path;
   const TfliteModel model =
       options.model_path.empty() ? load_pose_detector_model() : load_tflite_file(model_path_);
-  impl_->exec = std::make_unique<TfliteExecutor>(model);
-  impl_->workers = std::max(1, options.workers);
-  if (impl_->workers > 1) impl_->model = std::make_unique<TfliteModel>(model);
-  const auto& ins = impl_->exec->inputs();
+  impl_->execs = std::make_unique<WorkerExecutors>(model, TfliteExecutorOptions{}, options.workers);
+  const auto& ins = impl_->execs->first().inputs();
   if (ins.size() != 1 || ins[0].shape != std::vector<std::int64_t>{1, kInputSize, kInputSize, 3})
     throw InputError(model_path_, "not a BlazePose detector: expected one (1, 224, 224, 3) input");
   anchors_ = ssd_anchors();
   const auto n = static_cast<std::int64_t>(anchors_.size());
-  impl_->boxes_output = find_output(impl_->exec->outputs(), n, 12);
-  impl_->scores_output = find_output(impl_->exec->outputs(), n, 1);
+  impl_->boxes_output = find_output(impl_->execs->first().outputs(), n, 12);
+  impl_->scores_output = find_output(impl_->execs->first().outputs(), n, 1);
   if (impl_->boxes_output < 0 || impl_->scores_output < 0)
     throw InputError(model_path_, "not a BlazePose detector: expected (1, " + std::to_string(n) +
                                       ", 12) and (1, " + std::to_string(n) + ", 1) outputs");
@@ -69,7 +57,7 @@ PoseDetector::~PoseDetector() = default;
 PoseDetector::PoseDetector(PoseDetector&&) noexcept = default;
 PoseDetector& PoseDetector::operator=(PoseDetector&&) noexcept = default;
 
-std::vector<Detection> PoseDetector::run(const cv::Mat& bgr, int worker) const {
+std::vector<Detection> PoseDetector::run(const cv::Mat& bgr, TfliteExecutor& exec) const {
   if (bgr.empty() || bgr.type() != CV_8UC3) throw UsageError("PoseDetector: expected a CV_8UC3 image");
   // MediaPipe's ImageToTensor with keep_aspect_ratio: the whole image as ROI, widened to the
   // square tensor aspect, sampled with warpAffine (bilinear, zero border).
@@ -82,7 +70,7 @@ std::vector<Detection> PoseDetector::run(const cv::Mat& bgr, int worker) const {
   const cv::Mat input = to_float_rgb(crop.image, -1.0f, 1.0f);
   Array a(DType::Float32, {1, kInputSize, kInputSize, 3});
   std::memcpy(a.raw(), input.ptr<float>(), a.nbytes());
-  const std::vector<Array> out = impl_->executor(worker).run({a});
+  const std::vector<Array> out = exec.run({a});
   const Array& boxes = out.at(impl_->boxes_output);
   const Array& scores = out.at(impl_->scores_output);
   std::vector<Detection> dets =
@@ -92,28 +80,26 @@ std::vector<Detection> PoseDetector::run(const cv::Mat& bgr, int worker) const {
   return dets;
 }
 
-std::vector<Detection> PoseDetector::detect(const cv::Mat& bgr) const { return run(bgr, 0); }
+std::vector<Detection> PoseDetector::detect(const cv::Mat& bgr) const { return run(bgr, impl_->execs->first()); }
 
 std::vector<Detection> PoseDetector::detect_in_region(const cv::Mat& bgr, cv::Rect region) const {
-  return region_detections(bgr, region, 0);
+  return region_detections(bgr, region, impl_->execs->first());
 }
 
 std::vector<Detection> PoseDetector::detect_with_regions(const cv::Mat& bgr, const std::vector<cv::Rect>& regions) const {
-  if (regions.empty()) return run(bgr, 0);
-  impl_->start_workers();
   std::vector<std::vector<Detection>> found(1 + regions.size());
-  impl_->pool->run(found.size(), [&](std::size_t task, int worker) {
-    found[task] = task == 0 ? run(bgr, worker) : region_detections(bgr, regions[task - 1], worker);
+  impl_->execs->run(found.size(), [&](std::size_t task, TfliteExecutor& exec) {
+    found[task] = task == 0 ? run(bgr, exec) : region_detections(bgr, regions[task - 1], exec);
   });
   std::vector<Detection> all;
   for (auto& f : found) all.insert(all.end(), f.begin(), f.end());
   return all;
 }
 
-std::vector<Detection> PoseDetector::region_detections(const cv::Mat& bgr, cv::Rect region, int worker) const {
+std::vector<Detection> PoseDetector::region_detections(const cv::Mat& bgr, cv::Rect region, TfliteExecutor& exec) const {
   region &= cv::Rect(0, 0, bgr.cols, bgr.rows);
   if (region.empty()) return {};
-  std::vector<Detection> dets = run(bgr(region), worker);
+  std::vector<Detection> dets = run(bgr(region), exec);
   // Region-normalised → image-normalised.
   const float sx = static_cast<float>(region.width) / bgr.cols;
   const float sy = static_cast<float>(region.height) / bgr.rows;

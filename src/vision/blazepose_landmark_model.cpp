@@ -4,11 +4,11 @@
 #include <iterator>
 
 #include "oad2d/core/error.hpp"
-#include "oad2d/core/task_pool.hpp"
 #include "oad2d/vision/blazepose_landmarks.hpp"
 #include "oad2d/vision/image_ops.hpp"
 #include "oad2d/vision/model_paths.hpp"
 #include "oad2d/vision/tflite_executor.hpp"
+#include "oad2d/vision/worker_executors.hpp"
 
 namespace oad2d::vision {
 namespace {
@@ -24,18 +24,7 @@ int find_output(const std::vector<TfliteTensorInfo>& outs, const std::vector<std
 }  // namespace
 
 struct PoseLandmarkModel::Impl {
-  // One executor per worker; workers 1.. are built (and their threads started) the first time
-  // a frame has work for them, so that a one-person video pays nothing for them.
-  std::vector<std::unique_ptr<TfliteExecutor>> execs;
-  std::unique_ptr<TaskPool> pool;
-  std::unique_ptr<TfliteModel> model;  // kept for the lazy executors
-  TfliteExecutorOptions exec_options;
-  int workers = 1;
-  void start_workers() {
-    if (pool) return;
-    while (int(execs.size()) < workers) execs.push_back(std::make_unique<TfliteExecutor>(*model, exec_options));
-    pool = std::make_unique<TaskPool>(workers);
-  }
+  std::unique_ptr<WorkerExecutors> execs;  // one executor per worker
   int landmarks = -1, flag = -1, heatmap = -1, world = -1;
   int hm_h = 0, hm_w = 0;
 };
@@ -71,12 +60,7 @@ PoseLandmarkModel::PoseLandmarkModel(const PoseLandmarkModelOptions& options)
   TfliteExecutorOptions eo;
   eo.outputs = {impl_->landmarks, impl_->flag, impl_->world};
   if (options.refine_with_heatmap && impl_->heatmap >= 0) eo.outputs.push_back(impl_->heatmap);
-  impl_->execs.push_back(std::make_unique<TfliteExecutor>(model, eo));
-  impl_->workers = std::max(1, options.workers);
-  if (impl_->workers > 1) {
-    impl_->model = std::make_unique<TfliteModel>(model);
-    impl_->exec_options = eo;
-  }
+  impl_->execs = std::make_unique<WorkerExecutors>(model, eo, options.workers);
 }
 
 PoseLandmarkModel::~PoseLandmarkModel() = default;
@@ -123,16 +107,11 @@ std::vector<PoseLandmarks> PoseLandmarkModel::run_batch(const cv::Mat& bgr, cons
   if (rois.empty()) return {};
   std::vector<PoseLandmarks> poses(rois.size());
   // A model whose graph cannot take a batch (a user's --landmark-model) runs one crop a call.
-  const std::size_t most = impl_->execs[0]->batchable() ? kMaxLandmarkBatch : 1;
-  const auto batches = split_batches(rois.size(), std::size_t(impl_->workers), most);
-  if (batches.size() == 1) {
-    run_one_batch(*impl_->execs[0], bgr, rois, 0, rois.size(), poses);
-    return poses;
-  }
-  impl_->start_workers();
-  impl_->pool->run(batches.size(), [&](std::size_t task, int worker) {
+  const std::size_t most = impl_->execs->first().batchable() ? kMaxLandmarkBatch : 1;
+  const auto batches = split_batches(rois.size(), std::size_t(impl_->execs->workers()), most);
+  impl_->execs->run(batches.size(), [&](std::size_t task, TfliteExecutor& exec) {
     const auto [begin, end] = batches[task];
-    run_one_batch(*impl_->execs[std::size_t(worker)], bgr, rois, begin, end, poses);
+    run_one_batch(exec, bgr, rois, begin, end, poses);
   });
   return poses;
 }

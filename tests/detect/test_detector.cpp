@@ -79,6 +79,17 @@ d::DetectorOptions text_options(const std::string& dir) {
   return o;
 }
 
+// The models the repository ships (models/), every backend's.
+d::DetectorOptions shipped_options() {
+  d::DetectorOptions o;
+  const std::string models = oad2d::test::source_dir() + "/models/";
+  o.text_model_dir = models + "detector-text";
+  o.visual_model_dir = models + "detector-visual";
+  o.m2t_dir = models + "m2t";
+  o.vqvae_dir = models + "vqvae";
+  return o;
+}
+
 }  // namespace
 
 TEST(Detector, TextBackendWindowsAndClipVerdict) {
@@ -413,12 +424,7 @@ TEST(Detector, RealOrdinaryCaptureIsNormal) {
   std::vector<std::string> files = {dir + "/humanml3d/new_joints_012314.npy"};
   for (const char* take : {"03_02", "08_01", "09_03", "16_01"}) files.push_back(dir + "/cmu/" + take + ".bvh");
   for (const char* backend : {"text", "visual"}) {
-    d::DetectorOptions o;
-    const std::string models = oad2d::test::source_dir() + "/models/";
-    o.text_model_dir = models + "detector-text";
-    o.visual_model_dir = models + "detector-visual";
-    o.m2t_dir = models + "m2t";
-    o.vqvae_dir = models + "vqvae";
+    d::DetectorOptions o = shipped_options();
     o.backend = backend;
     const auto det = d::Detector::load(o);
     for (const auto& f : files) {
@@ -432,13 +438,7 @@ TEST(Detector, RealOrdinaryCaptureIsNormal) {
 // judge_many describes several motions' windows in shared batches: each outcome is what
 // judge() gives that motion alone, and a motion judge() refuses is reported, not thrown.
 TEST(Detector, JudgeManyGivesEachMotionWhatJudgeGivesIt) {
-  d::DetectorOptions o;
-  const std::string models = oad2d::test::source_dir() + "/models/";
-  o.text_model_dir = models + "detector-text";
-  o.visual_model_dir = models + "detector-visual";
-  o.m2t_dir = models + "m2t";
-  o.vqvae_dir = models + "vqvae";
-  const auto det = d::Detector::load(o);
+  const auto det = d::Detector::load(shipped_options());
   using A = oad2d::synth::ActionId;
   std::vector<oad2d::Motion> motions;
   motions.push_back(oad2d::synth::generate_chain(21, 0, {A::Walk, A::FallingDown}, 1).joints);

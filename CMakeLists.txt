@@ -38,6 +38,8 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video o
 # cpp-httplib (Debian's libcpp-httplib-dev, compiled with OpenSSL): the LLM client in detect/.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# OpenSSL's SHA-256 (libssl-dev, there for cpp-httplib anyway): eval-videos' clip and model checksums.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 
 # Public headers are included as <oad2d/module/header.hpp> both in the source tree and once
 # installed. The sources live in src/<module>/ (DESIGN.md §2); the committed link
@@ -54,7 +56,7 @@ endif()
 oad2d_module(core
   DEPS Eigen3::Eigen nlohmann_json::nlohmann_json spdlog::spdlog ZLIB::ZLIB)
 oad2d_module(skeleton DEPS oad2d_core)
-oad2d_module(eval DEPS oad2d_core)
+oad2d_module(eval DEPS oad2d_core OpenSSL::Crypto)
 oad2d_module(motion DEPS oad2d_core oad2d_skeleton)
 oad2d_module(datasets DEPS oad2d_core oad2d_skeleton oad2d_motion)
 oad2d_module(synth DEPS oad2d_core oad2d_skeleton oad2d_motion oad2d_datasets)

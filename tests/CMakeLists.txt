@@ -42,7 +42,7 @@ oad2d_test(vision LIBS oad2d_vision)
 oad2d_test(trajectory LIBS oad2d_trajectory oad2d_train)
 oad2d_test(detect LIBS oad2d_detect oad2d_train oad2d_synth)
 oad2d_test(lift LIBS oad2d_lift oad2d_synth)
-oad2d_test(pipeline LIBS oad2d_pipeline oad2d_synth)
+oad2d_test(pipeline LIBS oad2d_pipeline oad2d_synth oad2d_eval)
 oad2d_test(cli LIBS oad2d_core)
 # Suites with CLI tests need the binary built first.
 foreach(suite test_cli test_motion test_datasets test_synth test_vision test_tokens test_language

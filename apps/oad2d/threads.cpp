@@ -23,7 +23,8 @@ Workload command_workload(const CLI::App& app) {
 bool command_runs_networks(const CLI::App& app) {
   for (const CLI::App* sub : app.get_subcommands()) {
     const std::string& name = sub->get_name();
-    if (name == "eval-pose" || name == "eval-text" || name == "eval-cls" || name == "synth-motion") return false;
+    if (name == "eval-pose" || name == "eval-text" || name == "eval-cls" || name == "eval-videos" || name == "synth-motion")
+      return false;
   }
   return true;
 }

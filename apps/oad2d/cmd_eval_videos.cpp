@@ -1,0 +1,62 @@
+// oad2d eval-videos --manifest M.tsv --out DIR [--clips DIR] [--jobs N] [--split S,...]
+//                   [--reports] [-- analyze options ...]
+//
+// The real-video benchmark (src/eval/video_benchmark.hpp, docs/benchmark.md): `oad2d analyze`
+// on every clip of a manifest, side by side in `--jobs` child processes, resumable; per-clip
+// rows and the table per split and tag value in DIR/results.json and DIR/results.md, the
+// table also on stdout. Everything after `--` goes to analyze unchanged, e.g.
+// `-- --backend visual --model lite`.
+// Exit codes: 0 ok (bad rows and failed clips are reported in the results, not fatal),
+// 2 bad flags (also an analyze option analyze rejects), 3 unreadable manifest, 1 I/O failure.
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "commands.hpp"
+#include "oad2d/core/logging.hpp"
+#include "oad2d/eval/video_benchmark.hpp"
+#include "oad2d/nn/runtime.hpp"
+
+namespace {
+
+struct EvalVideosArgs {
+  oad2d::eval::VideoBenchmarkOptions options;
+  int threads_per_job = 0;
+  std::vector<std::string> analyze_args;
+  std::string splits;
+};
+
+void run(EvalVideosArgs& a) {
+  auto& o = a.options;
+  o.analyze_args = a.analyze_args;
+  std::stringstream ss(a.splits);
+  for (std::string s; std::getline(ss, s, ',');)
+    if (!s.empty()) o.only_splits.push_back(s);
+  // The cores are shared among the clips that run side by side.
+  o.threads_per_job = a.threads_per_job > 0 ? a.threads_per_job : std::max(1, oad2d::nn::policy_threads() / std::max(1, o.jobs));
+  o.progress = oad2d::progress_enabled();
+  const auto r = oad2d::eval::run_video_benchmark(o);
+  std::cout << oad2d::eval::benchmark_markdown(r.groups, {}, {}, "eval-videos: " + o.manifest);
+  std::cout << "\n" << r.outcomes.size() << " clips (" << r.analysed << " analysed, " << r.resumed << " resumed), "
+            << r.manifest.problems.size() << " manifest rows left out → " << o.out_dir << "/results.{json,md}\n";
+}
+
+void add(CLI::App& app) {
+  auto a = std::make_shared<EvalVideosArgs>();
+  auto& o = a->options;
+  auto* cmd = app.add_subcommand("eval-videos",
+                                 "Real-video benchmark: analyze every clip of a manifest, table per split and tag");
+  cmd->add_option("--manifest", o.manifest, "TSV manifest (path, label, event_start_s, event_end_s, tags...)")->required();
+  cmd->add_option("--out", o.out_dir, "Output folder (clips/<id>/result.json, results.json, results.md)")->required();
+  cmd->add_option("--clips", o.clips_dir, "Folder the manifest's paths are relative to (default: the manifest's)");
+  cmd->add_option("--jobs", o.jobs, "Clips analysed side by side")->capture_default_str();
+  cmd->add_option("--threads-per-clip", a->threads_per_job, "--threads of each analyze (default: the threads / jobs)");
+  cmd->add_option("--split", a->splits, "Only the clips of these splits, comma-separated (default every clip)");
+  cmd->add_flag("--reports", o.reports, "Keep each clip's report.html");
+  cmd->add_option("analyze-options", a->analyze_args, "After --: options for every analyze, e.g. -- --backend visual");
+  cmd->callback([a] { run(*a); });
+}
+
+}  // namespace
+
+OAD2D_REGISTER_COMMAND(eval_videos, add)

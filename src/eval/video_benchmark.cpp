@@ -1,0 +1,320 @@
+// `oad2d eval-videos`: analyse every clip of a manifest in child processes, resume, score
+// (video_benchmark.hpp).
+#include "oad2d/eval/video_benchmark.hpp"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#include <openssl/evp.h>
+#include <spdlog/spdlog.h>
+
+#include "oad2d/core/atomic_file.hpp"
+#include "oad2d/core/error.hpp"
+#include "oad2d/core/model_dir.hpp"
+#include "oad2d/core/progress.hpp"
+#include "oad2d/core/version.hpp"
+
+extern char** environ;
+
+namespace oad2d::eval {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+// OpenSSL's EVP digest: a well-kept SHA-256 (libssl-dev is installed for cpp-httplib already).
+class Sha256 {
+ public:
+  Sha256() : ctx_(EVP_MD_CTX_new()) {
+    if (!ctx_ || EVP_DigestInit_ex(ctx_, EVP_sha256(), nullptr) != 1) throw Error("SHA-256: OpenSSL init failed");
+  }
+  ~Sha256() { EVP_MD_CTX_free(ctx_); }
+  Sha256(const Sha256&) = delete;
+  Sha256& operator=(const Sha256&) = delete;
+  void update(const void* data, std::size_t n) { EVP_DigestUpdate(ctx_, data, n); }
+  void update(const std::string& s) { update(s.data(), s.size()); }
+  // Feeds a file's bytes; false when it cannot be read.
+  bool update_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return false;
+    std::vector<char> buffer(1 << 20);
+    while (in.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || in.gcount() > 0)
+      update(buffer.data(), static_cast<std::size_t>(in.gcount()));
+    return !in.bad();
+  }
+  std::string hex() {
+    unsigned char digest[EVP_MAX_MD_SIZE];
+    unsigned int n = 0;
+    EVP_DigestFinal_ex(ctx_, digest, &n);
+    static const char* digits = "0123456789abcdef";
+    std::string out;
+    for (unsigned int i = 0; i < n; ++i) {
+      out += digits[digest[i] >> 4];
+      out += digits[digest[i] & 15];
+    }
+    return out;
+  }
+
+ private:
+  EVP_MD_CTX* ctx_;
+};
+
+std::string self_program() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw Error("eval-videos: cannot find this program's path (/proc/self/exe): " + ec.message());
+  return p.string();
+}
+
+// What makes an analysis the same as an earlier one, except the clip itself.
+std::string run_fingerprint(const VideoBenchmarkOptions& o, const std::string& program) {
+  std::vector<std::string> model_folders;
+  for (const char* name : {"vqvae", "m2t", "detector-text", "detector-visual", "trajectory", "mediapipe"})
+    model_folders.push_back(model_dir(name));
+  Sha256 h;
+  h.update(std::string(OAD2D_VERSION) + "\n" + sha256_file(program) + "\n" + sha256_folders(model_folders) + "\n");
+  h.update(o.reports ? "reports\n" : "no-reports\n");
+  for (const auto& a : o.analyze_args) h.update(a + "\x1f");
+  return h.hex();
+}
+
+std::string tail_of_file(const std::string& path, std::size_t max_chars = 600) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string s = ss.str();
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+  if (s.size() > max_chars) s = "…" + s.substr(s.size() - max_chars);
+  const std::size_t last_line = s.rfind('\n');
+  return last_line == std::string::npos ? s : s.substr(last_line + 1);
+}
+
+// Runs argv with stdout and stderr into log_path; returns the exit status as the shell gives it
+// (128 + signal when killed).
+int run_child(const std::vector<std::string>& argv, const std::string& log_path) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) throw Error("eval-videos: cannot start " + argv[0] + ": " + std::strerror(rc));
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) throw Error("eval-videos: waitpid failed");
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+struct ClipRun {
+  const VideoClip* clip;
+  std::string dir, key;
+};
+
+class BenchmarkRunner {
+ public:
+  BenchmarkRunner(const VideoBenchmarkOptions& o, std::string program, std::string fingerprint)
+      : o_(o), program_(std::move(program)), fingerprint_(std::move(fingerprint)) {}
+
+  std::vector<ClipOutcome> run(const std::vector<const VideoClip*>& clips) {
+    outcomes_.resize(clips.size());
+    ProgressBar bar("eval-videos", static_cast<std::int64_t>(clips.size()), "clips");
+    std::atomic<std::size_t> next{0};
+    auto worker = [&] {
+      for (std::size_t i; !stop_ && (i = next++) < clips.size();) {
+        outcomes_[i] = judge(*clips[i]);
+        bar.advance();
+        log_clip(outcomes_[i], clips.size());
+      }
+    };
+    std::vector<std::thread> threads;
+    for (int j = 1; j < std::max(1, o_.jobs); ++j) threads.emplace_back(worker);
+    worker();
+    for (auto& t : threads) t.join();
+    bar.finish();
+    if (stop_) throw UsageError("eval-videos: analyze rejected its options: " + usage_error_);
+    return std::move(outcomes_);
+  }
+
+  int analysed() const { return analysed_; }
+  int resumed() const { return resumed_; }
+
+ private:
+  ClipOutcome judge(const VideoClip& clip) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::string clip_sha;
+    try {
+      clip_sha = sha256_file(clip.path);
+    } catch (const Error& e) {
+      return failed_clip(clip, e.what());
+    }
+    if (!clip.sha256.empty() && clip.sha256 != clip_sha)
+      return failed_clip(clip, "the file's SHA-256 is " + clip_sha + ", the manifest says " + clip.sha256);
+    const fs::path dir = fs::path(o_.out_dir) / "clips" / clip.id;
+    const std::string key = sha256_string(fingerprint_ + "\n" + clip_sha);
+    if (const auto resumed = resume(clip, dir, key)) return *resumed;
+    ClipOutcome o = analyse(clip, dir, key);
+    o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return o;
+  }
+
+  std::optional<ClipOutcome> resume(const VideoClip& clip, const fs::path& dir, const std::string& key) {
+    std::ifstream in(dir / "eval_key.json");
+    if (!in) return std::nullopt;
+    try {
+      const Json k = Json::parse(in);
+      if (k.value("key", "") != key) return std::nullopt;
+      std::ifstream r(dir / "result.json");
+      ClipOutcome o = score_clip(clip, Json::parse(r));
+      o.resumed = true;
+      ++resumed_;
+      return o;
+    } catch (const std::exception&) {
+      return std::nullopt;  // a damaged earlier result is analysed again
+    }
+  }
+
+  ClipOutcome analyse(const VideoClip& clip, const fs::path& dir, const std::string& key) {
+    const fs::path partial = dir.string() + ".partial";
+    const std::string log = dir.string() + ".log";
+    std::error_code ec;
+    fs::remove_all(partial, ec);
+    fs::create_directories(partial.parent_path());
+    std::vector<std::string> argv = {program_, "-q", "--threads", std::to_string(std::max(1, o_.threads_per_job)),
+                                     "analyze", clip.path, "--out", partial.string()};
+    if (!o_.reports) argv.push_back("--no-report");
+    argv.insert(argv.end(), o_.analyze_args.begin(), o_.analyze_args.end());
+    const int rc = run_child(argv, log);
+    ++analysed_;
+    if (rc == 2) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+      usage_error_ = tail_of_file(log);
+    }
+    if (rc != 0) {
+      fs::remove_all(partial, ec);
+      return failed_clip(clip, "analyze exited with " + std::to_string(rc) + ": " + tail_of_file(log) + " (log: " + log + ")");
+    }
+    Json result;
+    try {
+      std::ifstream r(partial / "result.json");
+      result = Json::parse(r);
+    } catch (const std::exception& e) {
+      return failed_clip(clip, std::string("analyze wrote no readable result.json: ") + e.what());
+    }
+    fs::rename(log, partial / "analyze.log", ec);
+    write_file_atomic((partial / "eval_key.json").string(),
+                      nlohmann::ordered_json{{"key", key}, {"clip", clip.path}}.dump(2) + "\n");
+    fs::remove_all(dir, ec);
+    fs::rename(partial, dir);
+    return score_clip(clip, result);
+  }
+
+  void log_clip(const ClipOutcome& o, std::size_t total) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++logged_;
+    spdlog::info("[{}/{}] {} ({}): {}{}{} — {}", logged_, total, o.clip.id, o.clip.label, o.verdict_label,
+                 o.verdict_condition.empty() ? "" : " " + o.verdict_condition,
+                 o.resumed ? ", resumed" : fmt::format(", {:.1f} s", o.seconds), o.correct() ? "right" : "WRONG");
+  }
+
+  const VideoBenchmarkOptions& o_;
+  std::string program_, fingerprint_;
+  std::vector<ClipOutcome> outcomes_;
+  std::atomic<int> analysed_{0}, resumed_{0};
+  std::atomic<bool> stop_{false};
+  std::string usage_error_;
+  std::size_t logged_ = 0;
+  std::mutex mutex_;
+};
+
+bool wanted(const VideoClip& c, const std::vector<std::string>& splits) {
+  return splits.empty() || std::find(splits.begin(), splits.end(), c.split) != splits.end();
+}
+
+nlohmann::ordered_json options_json(const VideoBenchmarkOptions& o) {
+  return {{"manifest", o.manifest},     {"clips_dir", o.clips_dir}, {"jobs", o.jobs},
+          {"threads_per_job", o.threads_per_job}, {"analyze_args", o.analyze_args},
+          {"splits", o.only_splits}};
+}
+
+}  // namespace
+
+std::string sha256_string(const std::string& bytes) {
+  Sha256 h;
+  h.update(bytes);
+  return h.hex();
+}
+
+std::string sha256_file(const std::string& path) {
+  Sha256 h;
+  if (!h.update_file(path)) throw InputError(path, "cannot read the file");
+  return h.hex();
+}
+
+std::string sha256_folders(const std::vector<std::string>& folders) {
+  Sha256 h;
+  for (const auto& folder : folders) {
+    h.update("folder " + folder + "\n");
+    std::error_code ec;
+    if (!fs::is_directory(folder, ec)) continue;
+    std::vector<fs::path> files;
+    for (auto it = fs::recursive_directory_iterator(folder, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+      if (it->is_regular_file()) files.push_back(it->path());
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) {
+      h.update(fs::relative(f, folder).string() + " " + std::to_string(fs::file_size(f)) + "\n");
+      if (!h.update_file(f.string())) throw InputError(f.string(), "cannot read the model file");
+    }
+  }
+  return h.hex();
+}
+
+VideoBenchmarkResult run_video_benchmark(const VideoBenchmarkOptions& o) {
+  if (o.manifest.empty()) throw UsageError("eval-videos: --manifest is required");
+  if (o.out_dir.empty()) throw UsageError("eval-videos: --out is required");
+  if (o.jobs < 1) throw UsageError("eval-videos: --jobs must be ≥ 1");
+  VideoBenchmarkResult r;
+  r.manifest = read_video_manifest(o.manifest, o.clips_dir);
+  for (const auto& p : r.manifest.problems) spdlog::warn("{}:{}: {}: {} (row skipped)", o.manifest, p.line, p.id, p.message);
+  std::vector<const VideoClip*> clips;
+  for (const auto& c : r.manifest.clips)
+    if (wanted(c, o.only_splits)) clips.push_back(&c);
+  const std::string program = o.program.empty() ? self_program() : o.program;
+  fs::create_directories(o.out_dir);
+  BenchmarkRunner runner(o, program, run_fingerprint(o, program));
+  r.outcomes = runner.run(clips);
+  r.analysed = runner.analysed();
+  r.resumed = runner.resumed();
+  r.groups = score_table(r.outcomes, r.manifest.tag_columns);
+  r.json = {{"format", "oad2d-eval-videos"}, {"version", 1}, {"oad2d_version", OAD2D_VERSION}, {"options", options_json(o)}};
+  r.json["groups"] = nlohmann::ordered_json::array();
+  for (const auto& g : r.groups) r.json["groups"].push_back(group_json(g));
+  r.json["clips"] = nlohmann::ordered_json::array();
+  for (const auto& c : r.outcomes) r.json["clips"].push_back(outcome_json(c));
+  r.json["problems"] = nlohmann::ordered_json::array();
+  for (const auto& p : r.manifest.problems) r.json["problems"].push_back({{"line", p.line}, {"clip", p.id}, {"problem", p.message}});
+  write_file_atomic((fs::path(o.out_dir) / "results.json").string(), r.json.dump(2) + "\n");
+  write_file_atomic((fs::path(o.out_dir) / "results.md").string(),
+                    benchmark_markdown(r.groups, r.outcomes, r.manifest.problems, "eval-videos: " + o.manifest));
+  return r;
+}
+
+}  // namespace oad2d::eval

@@ -1,0 +1,60 @@
+#pragma once
+// `oad2d eval-videos`: runs `oad2d analyze` on every clip of a manifest (video_manifest.hpp)
+// and scores the results (video_scoring.hpp). Torch-free: each clip is analysed by a child
+// process of the oad2d program, so that one clip that fails (or crashes) costs that clip only,
+// the children run side by side (`jobs`), and each child's memory is returned when it ends.
+//
+// Output folder:
+//   DIR/clips/<id>/result.json    what analyze wrote (+ motion_<id>.npz, report.html, analyze.log)
+//   DIR/clips/<id>/eval_key.json  what the result was made from (below)
+//   DIR/results.json              {"format": "oad2d-eval-videos", "manifest", "options",
+//                                  "groups": [...], "clips": [...], "problems": [...]}
+//   DIR/results.md                the same as a Markdown table
+// A clip is analysed into DIR/clips/<id>.partial and renamed when analyze has succeeded, so an
+// interrupted run leaves no half result; running again resumes: a clip whose eval_key.json
+// matches is not analysed again. The key is the SHA-256 of the clip's bytes, the oad2d
+// program's bytes, every file of the model folders it loads, and the analyze options.
+//
+// A clip whose file does not match the manifest's sha256, or that analyze cannot read (exit 3)
+// or crashes on, is reported as failed and the others go on. An analyze option that analyze
+// rejects (exit 2) stops the run: every clip would fail the same way.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "oad2d/eval/video_manifest.hpp"
+#include "oad2d/eval/video_scoring.hpp"
+
+namespace oad2d::eval {
+
+struct VideoBenchmarkOptions {
+  std::string manifest, clips_dir, out_dir;
+  std::string program;                      // the oad2d executable ("" = this process's)
+  std::vector<std::string> analyze_args;    // passed to every `oad2d analyze` after the clip
+  int jobs = 1;
+  int threads_per_job = 1;                  // each child's --threads
+  bool reports = false;                     // keep report.html (analyze --no-report otherwise)
+  bool progress = false;
+  std::vector<std::string> only_splits;     // run only these splits ("" = every clip)
+};
+
+struct VideoBenchmarkResult {
+  VideoManifest manifest;
+  std::vector<ClipOutcome> outcomes;
+  std::vector<GroupScores> groups;
+  int analysed = 0, resumed = 0;
+  nlohmann::ordered_json json;
+};
+
+VideoBenchmarkResult run_video_benchmark(const VideoBenchmarkOptions& options);
+
+// Lower-case hex SHA-256 of a file's bytes / of a string. Throws InputError naming the file.
+std::string sha256_file(const std::string& path);
+std::string sha256_string(const std::string& bytes);
+// SHA-256 over the relative path, size and bytes of every regular file under each folder
+// (sorted, so that it does not depend on directory order); a missing folder counts as empty.
+std::string sha256_folders(const std::vector<std::string>& folders);
+
+}  // namespace oad2d::eval

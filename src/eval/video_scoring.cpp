@@ -1,0 +1,259 @@
+// Scoring real-video benchmark clips and groups (video_scoring.hpp).
+#include "oad2d/eval/video_scoring.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include <fmt/format.h>
+
+namespace oad2d::eval {
+namespace {
+
+using Json = nlohmann::json;
+
+double num(const Json& j, const char* key, double fallback = 0) {
+  const auto it = j.find(key);
+  return it != j.end() && it->is_number() ? it->get<double>() : fallback;
+}
+std::string str(const Json& j, const char* key) {
+  const auto it = j.find(key);
+  return it != j.end() && it->is_string() ? it->get<std::string>() : std::string();
+}
+
+struct Span {
+  double start, end;
+};
+
+// Every abnormal window of every person, in start order.
+std::vector<Span> abnormal_windows(const Json& result) {
+  std::vector<Span> spans;
+  for (const auto& person : result.value("people", Json::array()))
+    for (const auto& w : person.value("windows", Json::array()))
+      if (str(w, "label") == "abnormal") spans.push_back({num(w, "start_s"), num(w, "end_s")});
+  std::sort(spans.begin(), spans.end(), [](const Span& a, const Span& b) { return a.start < b.start; });
+  return spans;
+}
+
+int merged_span_count(const std::vector<Span>& sorted) {
+  int count = 0;
+  double end = -1e300;
+  for (const Span& s : sorted) {
+    if (s.start > end) ++count;
+    end = std::max(end, s.end);
+  }
+  return count;
+}
+
+void score_event(const VideoClip& clip, const Json& verdict, const std::vector<Span>& windows, ClipOutcome& o) {
+  const double ev_start = *clip.event_start_s, ev_end = *clip.event_end_s;
+  for (const Span& w : windows)  // the earliest-ending window that saw some of the event
+    if (w.end >= ev_start && (!o.latency_s || w.end - ev_start < *o.latency_s)) o.latency_s = w.end - ev_start;
+  if (!o.flagged) return;
+  const bool has_event_span = verdict.contains("event_start_s") && verdict["event_start_s"].is_number();
+  o.flagged_start_s = has_event_span ? num(verdict, "event_start_s") : num(verdict, "start_s");
+  o.flagged_end_s = has_event_span ? num(verdict, "event_end_s") : num(verdict, "end_s");
+  o.span_offset_s = std::max(std::abs(*o.flagged_start_s - ev_start), std::abs(*o.flagged_end_s - ev_end));
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+double ratio(double a, double b) { return b > 0 ? a / b : 0; }
+
+std::string tag_value(const VideoClip& c, const std::string& tag) {
+  for (const auto& [k, v] : c.tags)
+    if (k == tag) return v;
+  return "";
+}
+
+}  // namespace
+
+const char* clip_status_name(ClipStatus s) {
+  switch (s) {
+    case ClipStatus::Judged: return "judged";
+    case ClipStatus::NotJudged: return "not_judged";
+    case ClipStatus::Failed: return "failed";
+  }
+  return "failed";
+}
+
+ClipOutcome failed_clip(const VideoClip& clip, const std::string& reason) {
+  ClipOutcome o;
+  o.clip = clip;
+  o.status = ClipStatus::Failed;
+  o.reason = reason;
+  o.verdict_label = "unknown";
+  return o;
+}
+
+ClipOutcome score_clip(const VideoClip& clip, const Json& result) {
+  ClipOutcome o;
+  o.clip = clip;
+  const Json verdict = result.value("verdict", Json::object());
+  o.verdict_label = str(verdict, "label");
+  if (o.verdict_label.empty()) o.verdict_label = "unknown";
+  o.verdict_condition = str(verdict, "condition");
+  o.duration_s = num(result.value("video", Json::object()), "duration_s");
+  for (const auto& p : result.value("people", Json::array())) {
+    ++o.people;
+    if (str(p, "status") == "judged") ++o.people_judged;
+  }
+  o.status = o.people_judged > 0 ? ClipStatus::Judged : ClipStatus::NotJudged;
+  o.reason = o.status == ClipStatus::Judged ? str(verdict, "explanation") : str(result, "message");
+  o.flagged = o.verdict_label == "abnormal";
+  o.as_fall = o.flagged && o.verdict_condition == "falling_down";
+  const std::vector<Span> windows = abnormal_windows(result);
+  if (!clip.positive()) o.false_alarms = merged_span_count(windows);
+  if (clip.positive() && clip.has_event()) score_event(clip, verdict, windows, o);
+  return o;
+}
+
+GroupScores score_group(const std::string& group, const std::vector<const ClipOutcome*>& clips) {
+  GroupScores g;
+  g.group = group;
+  std::vector<double> latencies, spans;
+  for (const ClipOutcome* o : clips) {
+    ++g.clips;
+    if (o->status == ClipStatus::NotJudged) ++g.not_judged;
+    if (o->status == ClipStatus::Failed) ++g.failed;
+    if (o->clip.positive()) {
+      ++g.positives;
+      if (o->flagged) ++g.found;
+      if (o->as_fall) ++g.found_as_fall;
+      if (o->latency_s && o->flagged) latencies.push_back(*o->latency_s);
+      if (o->span_offset_s) {
+        spans.push_back(*o->span_offset_s);
+        if (*o->span_offset_s <= kSpanToleranceS) ++g.span_within;
+      }
+    } else {
+      ++g.ordinary;
+      if (o->correct()) ++g.ordinary_normal;
+      if (o->flagged) ++g.false_positive_clips;
+      g.false_alarms += o->false_alarms;
+      g.ordinary_hours += o->duration_s / 3600.0;
+    }
+  }
+  g.sensitivity = ratio(g.found, g.positives);
+  g.specificity = ratio(g.ordinary_normal, g.ordinary);
+  g.precision = ratio(g.found, g.found + g.false_positive_clips);
+  g.f1 = ratio(2 * g.precision * g.sensitivity, g.precision + g.sensitivity);
+  g.latency_n = static_cast<int>(latencies.size());
+  g.latency_median_s = median(latencies);
+  g.latency_max_s = latencies.empty() ? 0 : *std::max_element(latencies.begin(), latencies.end());
+  g.span_n = static_cast<int>(spans.size());
+  g.span_median_s = median(spans);
+  g.span_max_s = spans.empty() ? 0 : *std::max_element(spans.begin(), spans.end());
+  g.false_alarms_per_hour = ratio(g.false_alarms, g.ordinary_hours);
+  return g;
+}
+
+std::vector<GroupScores> score_table(const std::vector<ClipOutcome>& outcomes, const std::vector<std::string>& tag_columns) {
+  std::vector<const ClipOutcome*> all;
+  for (const auto& o : outcomes) all.push_back(&o);
+  std::vector<GroupScores> table{score_group("all", all)};
+  std::map<std::string, std::vector<const ClipOutcome*>> by_split;
+  for (const ClipOutcome* o : all) by_split[o->clip.split].push_back(o);
+  for (const auto& [split, members] : by_split) {
+    const std::string prefix = split.empty() ? std::string() : "split=" + split;
+    if (!split.empty()) table.push_back(score_group(prefix, members));
+    for (const std::string& tag : tag_columns) {
+      if (tag == "split") continue;
+      std::map<std::string, std::vector<const ClipOutcome*>> by_value;
+      for (const ClipOutcome* o : members) by_value[tag_value(o->clip, tag)].push_back(o);
+      if (by_value.size() < 2 && by_value.count("")) continue;
+      for (const auto& [value, clips] : by_value)
+        table.push_back(score_group((prefix.empty() ? "" : prefix + " ") + tag + "=" + value, clips));
+    }
+  }
+  return table;
+}
+
+nlohmann::ordered_json outcome_json(const ClipOutcome& o) {
+  nlohmann::ordered_json j;
+  j["id"] = o.clip.id;
+  j["line"] = o.clip.line;
+  j["path"] = o.clip.manifest_path;
+  j["label"] = o.clip.label;
+  j["tags"] = nlohmann::ordered_json::object();
+  for (const auto& [k, v] : o.clip.tags) j["tags"][k] = v;
+  if (o.clip.has_event()) j["event"] = {*o.clip.event_start_s, *o.clip.event_end_s};
+  j["status"] = clip_status_name(o.status);
+  j["verdict"] = o.verdict_label;
+  j["condition"] = o.verdict_condition.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(o.verdict_condition);
+  j["correct"] = o.correct();
+  j["people"] = o.people;
+  j["people_judged"] = o.people_judged;
+  j["duration_s"] = o.duration_s;
+  auto opt = [](const std::optional<double>& v) { return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr); };
+  j["flagged_span"] = o.flagged_start_s ? nlohmann::ordered_json{*o.flagged_start_s, *o.flagged_end_s} : nlohmann::ordered_json(nullptr);
+  j["latency_s"] = opt(o.latency_s);
+  j["span_offset_s"] = opt(o.span_offset_s);
+  j["false_alarms"] = o.false_alarms;
+  j["seconds"] = o.seconds;
+  j["resumed"] = o.resumed;
+  j["reason"] = o.reason;
+  return j;
+}
+
+nlohmann::ordered_json group_json(const GroupScores& g) {
+  return {{"group", g.group},
+          {"clips", g.clips},
+          {"positives", g.positives},
+          {"ordinary", g.ordinary},
+          {"found", g.found},
+          {"found_as_fall", g.found_as_fall},
+          {"ordinary_normal", g.ordinary_normal},
+          {"sensitivity", g.sensitivity},
+          {"specificity", g.specificity},
+          {"precision", g.precision},
+          {"f1", g.f1},
+          {"latency_n", g.latency_n},
+          {"latency_median_s", g.latency_median_s},
+          {"latency_max_s", g.latency_max_s},
+          {"span_n", g.span_n},
+          {"span_within_tolerance", g.span_within},
+          {"span_tolerance_s", kSpanToleranceS},
+          {"span_median_s", g.span_median_s},
+          {"span_max_s", g.span_max_s},
+          {"ordinary_hours", g.ordinary_hours},
+          {"false_alarms", g.false_alarms},
+          {"false_alarms_per_hour", g.false_alarms_per_hour},
+          {"not_judged", g.not_judged},
+          {"failed", g.failed}};
+}
+
+std::string benchmark_markdown(const std::vector<GroupScores>& groups, const std::vector<ClipOutcome>& outcomes,
+                               const std::vector<ManifestProblem>& problems, const std::string& title) {
+  std::ostringstream md;
+  md << "# " << title << "\n\n";
+  md << "| group | clips | falls found | as falling down | ordinary normal | precision | F1 | latency median / max (s) "
+        "| span within 1.5 s | span median / max (s) | false alarms / h (ordinary h) | not judged | failed |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& g : groups)
+    md << fmt::format("| {} | {} | {}/{} ({:.2f}) | {} | {}/{} ({:.2f}) | {:.2f} | {:.2f} | {:.2f} / {:.2f} | {}/{} | {:.2f} / {:.2f} "
+                      "| {:.2f} ({:.3f}) | {} | {} |\n",
+                      g.group, g.clips, g.found, g.positives, g.sensitivity, g.found_as_fall, g.ordinary_normal, g.ordinary,
+                      g.specificity, g.precision, g.f1, g.latency_median_s, g.latency_max_s, g.span_within, g.span_n,
+                      g.span_median_s, g.span_max_s, g.false_alarms_per_hour, g.ordinary_hours, g.not_judged, g.failed);
+  md << "\n## Clips judged wrong, not judged or failed\n\n| clip | label | status | verdict | why |\n|---|---|---|---|---|\n";
+  for (const auto& o : outcomes) {
+    if (o.correct() && o.status == ClipStatus::Judged) continue;
+    std::string why = o.reason.substr(0, 240);
+    std::replace(why.begin(), why.end(), '|', '/');
+    std::replace(why.begin(), why.end(), '\n', ' ');
+    md << "| " << o.clip.id << " | " << o.clip.label << " | " << clip_status_name(o.status) << " | " << o.verdict_label
+       << (o.verdict_condition.empty() ? "" : " (" + o.verdict_condition + ")") << " | " << why << " |\n";
+  }
+  if (!problems.empty()) {
+    md << "\n## Manifest rows left out\n\n| line | clip | problem |\n|---|---|---|\n";
+    for (const auto& p : problems) md << "| " << p.line << " | " << p.id << " | " << p.message << " |\n";
+  }
+  return md.str();
+}
+
+}  // namespace oad2d::eval

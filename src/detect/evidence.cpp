@@ -212,7 +212,10 @@ MotionEvidence::SeenFall MotionEvidence::seen_fall(std::int64_t begin, std::int6
     if (t < begin || !down(t) || last_up < 0 || t - last_up > descent) continue;
     std::int64_t e = t, seen = 0;
     for (; e < T && pelvis_height_[e] < p_.low_pelvis_m; ++e) seen += trunk_seen_[e] ? 1 : 0;
-    if (e - t >= low_needed && static_cast<double>(seen) >= p_.seen_fraction_min * static_cast<double>(e - t)) {
+    // A track that ends while the body is still down (the clip ends, the person leaves the
+    // frame on the floor) cannot show the full second down; what it shows counts.
+    const std::int64_t needed = e >= T ? std::min(low_needed, hold_frames(p_.seen_fall_low_at_end_s)) : low_needed;
+    if (e - t >= needed && static_cast<double>(seen) >= p_.seen_fraction_min * static_cast<double>(e - t)) {
       f.found = true;
       f.down_row = t;
       f.descent_s = (t - last_up) / fps_;
@@ -270,7 +273,8 @@ const std::vector<MotionEvidence::Signature>& MotionEvidence::signatures() {
 
 const char* MotionEvidence::seen_fall_description() {
   return "an upright frame, at most {seen_fall_descent_s} later a down frame inside the window (the falling_down "
-         "postures, trunk seen), then the pelvis below {low_pelvis_m} above the lowest foot for ≥ {seen_fall_low_s} from "
+         "postures, trunk seen), then the pelvis below {low_pelvis_m} above the lowest foot for ≥ {seen_fall_low_s} (≥ "
+         "{seen_fall_low_at_end_s} when that runs to the end of the track) from "
          "there (frames after the window count), the trunk seen in at least {seen_fraction_min} of those frames";
 }
 
@@ -518,6 +522,10 @@ const std::vector<EvidenceParamInfo> kParamTable = {
      "synthetic pick-ups and tie-shoes reach down as fast, but none stays below 0.5 m for 1 s (a40db16)"},
     {"seen_fall_low_s", &P::seen_fall_low_s, "s", "... for at least this long",
      "a40db16: 79 % of the 72 synthetic falls (71 % at 1.5 s), none of the 1 928 other clips"},
+    {"seen_fall_low_at_end_s", &P::seen_fall_low_at_end_s, "s",
+     "... or this long when the low stretch runs to the end of the track (an event at the end of a clip counts)",
+     "issue #20: NTU RGB+D falls end 0.5–1 s after the landing, and on the tuning split a fall whose track was lost "
+     "0.3 s after the landing (Fall07) was missed; 0.3 s is the shortest low stretch there (docs/benchmark.md)"},
     {"moving_speed_m_per_s", &P::moving_speed_m_per_s, "m/s", "median smoothed pelvis speed of a gait (staggering)",
      "corpus, with a margin: staggering signature in 1.00 of its clips (0adb401)"},
     {"sway_deg", &P::sway_deg, "°",

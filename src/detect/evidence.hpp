@@ -69,7 +69,8 @@ struct EvidenceParams {
   // A fall seen in the motion by itself (seen_fall).
   double seen_fall_descent_s = 0.5;  // seconds at most from the last upright frame to the first down one
   double low_pelvis_m = 0.5;         // metres: the pelvis stays below this ...
-  double seen_fall_low_s = 1.0;      // seconds: ... for at least this long
+  double seen_fall_low_s = 1.0;      // seconds: ... for at least this long,
+  double seen_fall_low_at_end_s = 0.3;  // seconds: ... or this long when the low stretch runs to the track's end
   // Staggering.
   double moving_speed_m_per_s = 0.15;  // metres per second, median smoothed pelvis speed
   double sway_deg = 3.75;              // degrees, robust spread of the detrended sideways lean

@@ -33,19 +33,34 @@ namespace oad2d::pipeline {
 // judged. Thresholds measured on real clips (docs/analyze.md, "Track quality").
 struct TrackGate {
   // Tracks seen for less are listed, not judged; it is also the shortest segment the lifting
-  // keeps. 2 s is HumanML3D's shortest motion (min_motion_len 40 frames at 20 fps, as in
-  // T2M-GPT / TM2T): the describer never learnt to put words to less, and on real video the
-  // tracks that short are passers-by and flickering false detections (docs/analyze.md).
-  double min_person_s = 2.0;        // ≤ 0 in analyze: the detector's min_window_s
+  // keeps. 1.6 s is the VQ-VAE's window (32 frames at 20 fps): the shortest motion the
+  // tokenizer encodes whole. It was 2.0 s (HumanML3D's shortest motion, 40 frames), but a
+  // whole 2-s action must be judged (issue #20): an NTU RGB+D clip of 60 frames gives a track
+  // of 1.97 s, and the detector latches on a few frames late. Shorter tracks on real video
+  // are passers-by and flickering false detections (docs/analyze.md); the person gate below
+  // keeps the false detections that last longer out.
+  double min_person_s = 1.6;        // ≤ 0 in analyze: the detector's min_window_s
   double min_extent_fraction = 0.08;   // median body extent / frame height
   double min_observed_fraction = 0.5;  // frames the landmark model saw the person (not flow-carried)
   double min_visibility = 0.55;        // mean visibility of shoulders, elbows, wrists, hips, knees, ankles
+  // Does it look like a person? The landmark model puts a whole body in metres on anything it
+  // is shown, but on a bag or a desk its image landmarks are no camera view of that body.
+  // The inconsistency is the median over observed frames of the residual of the best affine
+  // camera from the world landmarks to the image landmarks, relative to the image landmarks'
+  // spread (pose_inconsistency). Tuning split (docs/benchmark.md): people 0.06–0.08 (walking,
+  // falling, seated at a desk), furniture tracks that lasted 2.5–2.7 s 0.15–0.18.
+  double max_pose_inconsistency = 0.12;
 };
 
 struct TrackQuality {
   double median_extent_px = 0;  // longer side of the landmarks' extent, median over observed frames
   double visibility = 0;        // mean visibility of shoulders..ankles over observed frames
+  double pose_inconsistency = 0;  // see TrackGate::max_pose_inconsistency
 };
+
+// The relative residual of the best affine camera image ≈ A · world + t of one pose (0: the
+// image landmarks are exactly a view of the world landmarks).
+double pose_inconsistency(const vision::PoseLandmarks& pose);
 TrackQuality track_quality(const vision::PersonTrack& track);
 
 // Why the track is not judged, in words; nullopt when it passes. `quality` is set when the

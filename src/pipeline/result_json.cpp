@@ -88,7 +88,8 @@ nlohmann::ordered_json person_json(const PersonResult& p) {
   j["inferred_joint_fraction"] = detect::round_probability(p.inferred_joint_fraction);
   if (p.quality)
     j["quality"] = {{"median_extent_px", round_time(p.quality->median_extent_px)},
-                    {"major_joint_visibility", detect::round_probability(p.quality->visibility)}};
+                    {"major_joint_visibility", detect::round_probability(p.quality->visibility)},
+                    {"pose_inconsistency", detect::round_probability(p.quality->pose_inconsistency)}};
   if (p.camera)
     j["camera"] = {{"pitch_deg", round_time(p.camera->pitch_deg)},
                    {"roll_deg", round_time(p.camera->roll_deg)},

@@ -2,14 +2,42 @@
 #include <algorithm>
 #include <cstdio>
 
+#include <Eigen/Dense>
+
 #include "oad2d/pipeline/back_end.hpp"
 
 namespace oad2d::pipeline {
 
+namespace {
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+double pose_inconsistency(const vision::PoseLandmarks& pose) {
+  const int n = static_cast<int>(std::min(pose.image.size(), pose.world.size()));
+  if (n < 4) return 0;
+  Eigen::MatrixXd W(n, 3), I(n, 2);
+  for (int k = 0; k < n; ++k) {
+    W.row(k) << pose.world[k].x, pose.world[k].y, pose.world[k].z;
+    I.row(k) << pose.image[k].x, pose.image[k].y;
+  }
+  W.rowwise() -= W.colwise().mean();
+  I.rowwise() -= I.colwise().mean();
+  const Eigen::MatrixXd A = W.colPivHouseholderQr().solve(I);  // 3×2: the affine camera
+  const double spread = I.rowwise().norm().mean();
+  if (!(spread > 0)) return 0;
+  return (I - W * A).rowwise().norm().mean() / spread;
+}
+
 TrackQuality track_quality(const vision::PersonTrack& track) {
   // BlazePose shoulders, elbows, wrists, hips, knees, ankles: the limbs a judgement reads.
   static const int kMajor[] = {11, 12, 13, 14, 15, 16, 23, 24, 25, 26, 27, 28};
-  std::vector<double> extents;
+  std::vector<double> extents, inconsistency;
   double vis = 0;
   std::int64_t n = 0;
   for (const auto& f : track.frames) {
@@ -18,16 +46,15 @@ TrackQuality track_quality(const vision::PersonTrack& track) {
     float x0 = 1e9f, y0 = 1e9f, x1 = -1e9f, y1 = -1e9f;
     for (const auto& p : pose.image) x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x), y1 = std::max(y1, p.y);
     extents.push_back(std::max(x1 - x0, y1 - y0));
+    inconsistency.push_back(pose_inconsistency(pose));
     if (pose.visibility.size() == vision::kPoseLandmarkCount) {
       for (int k : kMajor) vis += pose.visibility[k];
       n += static_cast<std::int64_t>(std::size(kMajor));
     }
   }
   TrackQuality q;
-  if (!extents.empty()) {
-    std::nth_element(extents.begin(), extents.begin() + extents.size() / 2, extents.end());
-    q.median_extent_px = extents[extents.size() / 2];
-  }
+  q.median_extent_px = median_of(std::move(extents));
+  q.pose_inconsistency = median_of(std::move(inconsistency));
   q.visibility = n ? vis / n : 1.0;
   return q;
 }
@@ -49,6 +76,13 @@ std::optional<std::string> gate_track(const vision::PersonTrack& track, cv::Size
   }
   if (track.frames_seen() > 0 && vision::observed_fraction(track) < gate.min_observed_fraction)
     return std::string("mostly carried by optical flow rather than seen (likely a false detection or a hidden person)");
+  if (q.pose_inconsistency > gate.max_pose_inconsistency) {
+    std::snprintf(buf, sizeof buf,
+                  "does not look like a person: its image landmarks are no view of a body (inconsistency %.2f, "
+                  "people %.2f or less)",
+                  q.pose_inconsistency, gate.max_pose_inconsistency);
+    return std::string(buf);
+  }
   if (q.visibility < gate.min_visibility) {
     std::snprintf(buf, sizeof buf, "body mostly hidden (mean visibility of the limbs %.2f)", q.visibility);
     return std::string(buf);

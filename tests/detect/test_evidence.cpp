@@ -448,6 +448,7 @@ TEST(KinematicEvidenceParams, FallLookbackAndSeenFallLimits) {
   EXPECT_TRUE(MotionEvidence(fall).seen_fall(20, 100).found);
   oad2d::detect::EvidenceParams very_low;
   very_low.seen_fall_low_s = 9;
+  very_low.seen_fall_low_at_end_s = 9;  // it lies to the end of the track
   EXPECT_FALSE(MotionEvidence(fall, very_low).seen_fall(20, 100).found);
   // The body lies flat, the pelvis as low as the feet: not down if no height is low enough
   // and no tilt far enough.
@@ -455,6 +456,26 @@ TEST(KinematicEvidenceParams, FallLookbackAndSeenFallLimits) {
   strict.down_pelvis_m = -1;
   strict.down_tilt_deg = 180;
   EXPECT_FALSE(MotionEvidence(fall, strict).check("falling_down", 20, 100).supported);
+}
+
+TEST(KinematicEvidenceParams, AFallAtTheEndOfTheTrackCountsWithWhatTheTrackShows) {
+  // Upright 2 s, lying from row 40: the track ends `after` rows (20 fps) after the landing.
+  auto fall_ending = [](std::int64_t after) {
+    Motion m = standing(40 + after);
+    for (std::int64_t t = 40; t < 40 + after; ++t) lie_down(m, t);
+    return m;
+  };
+  EXPECT_TRUE(MotionEvidence(fall_ending(8)).seen_fall(20, 48).found) << "0.4 s down, to the end of the track";
+  EXPECT_FALSE(MotionEvidence(fall_ending(4)).seen_fall(20, 44).found) << "0.2 s: under seen_fall_low_at_end_s";
+  const auto found = MotionEvidence(fall_ending(8)).seen_fall(20, 48);
+  EXPECT_NE(found.finding.find("to the end of the track"), std::string::npos) << found.finding;
+  // Down 0.4 s and up again: not at the end of the track, the full second is needed.
+  Motion up_again = standing(120);
+  for (std::int64_t t = 40; t < 48; ++t) lie_down(up_again, t);
+  EXPECT_FALSE(MotionEvidence(up_again).seen_fall(20, 60).found);
+  oad2d::detect::EvidenceParams strict;
+  strict.seen_fall_low_at_end_s = 1.0;
+  EXPECT_FALSE(MotionEvidence(fall_ending(8), strict).seen_fall(20, 48).found);
 }
 
 TEST(KinematicEvidenceParams, SeenConfidenceAndMissingLikelihood) {

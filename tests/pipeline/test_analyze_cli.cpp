@@ -137,6 +137,30 @@ TEST(AnalyzeCli, VideoShorterThanAWindowIsReportedNotJudged) {
   EXPECT_FALSE(result["message"].get<std::string>().empty());
 }
 
+TEST(AnalyzeCli, AWholeShortClipIsJudged) {
+  // 19 frames at 10 fps: a 1.8-s clip, shorter than the 2-s NTU RGB+D actions (issue #20).
+  // The people who are in view all along are judged on what the clip has (≥ 1.6 s, the
+  // tokenizer's window: TrackGate::min_person_s).
+  TempDir tmp;
+  OAD2D_REQUIRE_VTEST(vtest, tmp.path());
+  const std::string frames = tmp.file("short");
+  video_to_folder(vtest, frames, 100, 19);
+  const std::string out = tmp.file("out");
+  const CommandResult r = run_cli({"analyze", frames, "--out", out, "--fps", "10", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto result = read_result(out);
+  expect_valid_against_schema(out + "/result.json");
+  int judged = 0;
+  for (const auto& p : result["people"])
+    if (p["status"] == "judged") {
+      ++judged;
+      EXPECT_GE(p["last_s"].get<double>() - p["first_s"].get<double>(), 1.6);
+      EXPECT_LE(p["last_s"].get<double>() - p["first_s"].get<double>(), 1.8 + 1e-6);
+    }
+  EXPECT_GE(judged, 1) << result.dump(2);
+  EXPECT_NE(result["verdict"]["label"], "unknown");
+}
+
 TEST(AnalyzeCli, PeopleWhoLeaveAndComeBackAreNewTracks) {
   TempDir tmp;
   OAD2D_REQUIRE_VTEST(vtest, tmp.path());

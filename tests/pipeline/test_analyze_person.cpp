@@ -127,6 +127,31 @@ TEST(AnalyzePerson, TooShortTrackIsReportedNotJudged) {
   EXPECT_NE(json["message"].get<std::string>().find("shorter"), std::string::npos);
 }
 
+TEST(AnalyzePerson, ATrackWhoseImageIsNoViewOfABodyIsNotJudged) {
+  // A real person's image landmarks are a camera view of the world landmarks the model gives;
+  // on a bag or a desk they are not (a furniture track of NTU RGB+D: inconsistency 0.15–0.18).
+  const synth::SynthClip clip = synth::generate_chain(13, 0, {synth::ActionId::Walk}, 0);
+  const PersonBuffer person = buffer_from(clip.joints, 0);
+  const TrackGate gate = params().gate;
+  std::optional<TrackQuality> q;
+  EXPECT_FALSE(gate_track(person.track(), {640, 480}, gate, &q).has_value());
+  ASSERT_TRUE(q.has_value());
+  EXPECT_LT(q->pose_inconsistency, 0.05) << "a perspective view of the body is nearly an affine one";
+  // The same track with its image landmarks scrambled among the joints (a crumpled "body").
+  vision::PersonTrack crumpled = person.track();
+  for (auto& f : crumpled.frames) {
+    auto& image = f.person.pose.image;
+    for (std::size_t k = 0; k + 7 < image.size(); k += 3) std::swap(image[k], image[(k * 7 + 5) % image.size()]);
+  }
+  const auto why = gate_track(crumpled, {640, 480}, gate, &q);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_GT(q->pose_inconsistency, gate.max_pose_inconsistency);
+  EXPECT_NE(why->find("does not look like a person"), std::string::npos) << *why;
+  TrackGate lax = gate;
+  lax.max_pose_inconsistency = 10;
+  EXPECT_FALSE(gate_track(crumpled, {640, 480}, lax, &q).has_value());
+}
+
 detect::PersonVerdict judged_person(int id, const std::string& label, const std::string& condition, double p) {
   detect::PersonVerdict v;
   v.person_id = id;

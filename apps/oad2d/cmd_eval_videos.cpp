@@ -1,5 +1,5 @@
 // oad2d eval-videos --manifest M.tsv --out DIR [--clips DIR] [--jobs N] [--split S,...]
-//                   [--reports] [-- analyze options ...]
+//                   [--reports] [--rescore] [-- analyze options ...]
 //
 // The real-video benchmark (src/eval/video_benchmark.hpp, docs/benchmark.md): `oad2d analyze`
 // on every clip of a manifest, side by side in `--jobs` child processes, resumable; per-clip
@@ -53,6 +53,7 @@ void add(CLI::App& app) {
   cmd->add_option("--threads-per-clip", a->threads_per_job, "--threads of each analyze (default: the threads / jobs)");
   cmd->add_option("--split", a->splits, "Only the clips of these splits, comma-separated (default every clip)");
   cmd->add_flag("--reports", o.reports, "Keep each clip's report.html");
+  cmd->add_flag("--rescore", o.rescore, "Analyse nothing: score the results already in --out again");
   cmd->add_option("analyze-options", a->analyze_args, "After --: options for every analyze, e.g. -- --backend visual");
   cmd->callback([a] { run(*a); });
 }

@@ -169,7 +169,8 @@ class BenchmarkRunner {
       return failed_clip(clip, "the file's SHA-256 is " + clip_sha + ", the manifest says " + clip.sha256);
     const fs::path dir = fs::path(o_.out_dir) / "clips" / clip.id;
     const std::string key = sha256_string(fingerprint_ + "\n" + clip_sha);
-    if (const auto resumed = resume(clip, dir, key)) return *resumed;
+    if (const auto resumed = resume(clip, dir, o_.rescore ? std::string() : key)) return *resumed;
+    if (o_.rescore) return failed_clip(clip, "--rescore: no earlier result in " + dir.string());
     ClipOutcome o = analyse(clip, dir, key);
     o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return o;
@@ -180,7 +181,7 @@ class BenchmarkRunner {
     if (!in) return std::nullopt;
     try {
       const Json k = Json::parse(in);
-      if (k.value("key", "") != key) return std::nullopt;
+      if (!key.empty() && k.value("key", "") != key) return std::nullopt;  // "" (rescore): any result
       std::ifstream r(dir / "result.json");
       ClipOutcome o = score_clip(clip, Json::parse(r));
       o.resumed = true;
@@ -252,7 +253,7 @@ bool wanted(const VideoClip& c, const std::vector<std::string>& splits) {
 nlohmann::ordered_json options_json(const VideoBenchmarkOptions& o) {
   return {{"manifest", o.manifest},     {"clips_dir", o.clips_dir}, {"jobs", o.jobs},
           {"threads_per_job", o.threads_per_job}, {"analyze_args", o.analyze_args},
-          {"splits", o.only_splits}};
+          {"splits", o.only_splits}, {"rescore", o.rescore}};
 }
 
 }  // namespace

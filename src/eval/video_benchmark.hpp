@@ -18,6 +18,8 @@
 // A clip whose file does not match the manifest's sha256, or that analyze cannot read (exit 3)
 // or crashes on, is reported as failed and the others go on. An analyze option that analyze
 // rejects (exit 2) stops the run: every clip would fail the same way.
+// With `rescore`, nothing is analysed: the results already in DIR are scored again (after a
+// change to the scoring or the manifest's event times), whatever program made them.
 #include <functional>
 #include <string>
 #include <vector>
@@ -37,6 +39,8 @@ struct VideoBenchmarkOptions {
   int threads_per_job = 1;                  // each child's --threads
   bool reports = false;                     // keep report.html (analyze --no-report otherwise)
   bool progress = false;
+  bool rescore = false;                     // score the results already in DIR, whatever made them
+                                            // (no analysis; a clip without one is failed)
   std::vector<std::string> only_splits;     // run only these splits ("" = every clip)
 };
 

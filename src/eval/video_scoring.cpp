@@ -46,14 +46,26 @@ int merged_span_count(const std::vector<Span>& sorted) {
   return count;
 }
 
-void score_event(const VideoClip& clip, const Json& verdict, const std::vector<Span>& windows, ClipOutcome& o) {
+// The verdict of the person the scene's verdict names: it holds the event span (e.g. the pelvis
+// drop of a fall) that the scene's verdict leaves out. Falls back to the scene's verdict.
+Json deciding_person_verdict(const Json& result, const Json& scene) {
+  const auto id = scene.find("person_id");
+  if (id != scene.end() && id->is_number_integer())
+    for (const auto& person : result.value("people", Json::array()))
+      if (person.value("id", -1) == id->get<int>() && person.contains("verdict")) return person["verdict"];
+  return scene;
+}
+
+void score_event(const VideoClip& clip, const Json& result, const std::vector<Span>& windows, ClipOutcome& o) {
   const double ev_start = *clip.event_start_s, ev_end = *clip.event_end_s;
   for (const Span& w : windows)  // the earliest-ending window that saw some of the event
     if (w.end >= ev_start && (!o.latency_s || w.end - ev_start < *o.latency_s)) o.latency_s = w.end - ev_start;
   if (!o.flagged) return;
+  const Json scene = result.value("verdict", Json::object());
+  const Json verdict = deciding_person_verdict(result, scene);
   const bool has_event_span = verdict.contains("event_start_s") && verdict["event_start_s"].is_number();
-  o.flagged_start_s = has_event_span ? num(verdict, "event_start_s") : num(verdict, "start_s");
-  o.flagged_end_s = has_event_span ? num(verdict, "event_end_s") : num(verdict, "end_s");
+  o.flagged_start_s = has_event_span ? num(verdict, "event_start_s") : num(verdict, "start_s", num(scene, "start_s"));
+  o.flagged_end_s = has_event_span ? num(verdict, "event_end_s") : num(verdict, "end_s", num(scene, "end_s"));
   o.span_offset_s = std::max(std::abs(*o.flagged_start_s - ev_start), std::abs(*o.flagged_end_s - ev_end));
 }
 
@@ -109,7 +121,7 @@ ClipOutcome score_clip(const VideoClip& clip, const Json& result) {
   o.as_fall = o.flagged && o.verdict_condition == "falling_down";
   const std::vector<Span> windows = abnormal_windows(result);
   if (!clip.positive()) o.false_alarms = merged_span_count(windows);
-  if (clip.positive() && clip.has_event()) score_event(clip, verdict, windows, o);
+  if (clip.positive() && clip.has_event()) score_event(clip, result, windows, o);
   return o;
 }
 

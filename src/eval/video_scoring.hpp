@@ -13,8 +13,8 @@
 //                  the earliest a window that saw the event could have raised it
 //   span_offset_s  for a found positive with event times: max(|start − event start|,
 //                  |end − event end|) of the flagged span, where the flagged span is the
-//                  verdict's event span (e.g. the pelvis drop of a fall) when it has one and
-//                  its windows' span otherwise
+//                  event span (e.g. the pelvis drop of a fall) of the person the scene's
+//                  verdict names, when it has one, and the verdict's windows' span otherwise
 //   false_alarms   for an ordinary clip: the abnormal windows of all people merged into
 //                  disjoint spans (overlapping or touching windows are one alarm)
 // Per group (every clip, each split, each tag value within each split): sensitivity = found /

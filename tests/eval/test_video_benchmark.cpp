@@ -90,11 +90,18 @@ VideoClip clip(const std::string& label, std::optional<double> start = {}, std::
 }
 
 TEST(VideoScoring, AFoundFallGetsItsLatencyFromTheFirstWindowAfterTheStartAndItsSpanFromTheEventSpan) {
-  const Json person = {{"status", "judged"},
-                       {"windows", {window(0, 4, false), window(2, 6, true), window(4, 8, true)}}};
-  const Json verdict = {{"label", "abnormal"}, {"condition", "falling_down"}, {"start_s", 2.0}, {"end_s", 8.0},
-                        {"event_start_s", 3.2}, {"event_end_s", 4.1}};
-  const ClipOutcome o = oad2d::eval::score_clip(clip("fall", 3.0, 4.0), result_with(verdict, {person}, 9));
+  // As result.json has it: the event span is in the person's verdict, the scene's names the person.
+  const Json person_verdict = {{"label", "abnormal"}, {"condition", "falling_down"}, {"start_s", 2.0},
+                               {"end_s", 8.0},        {"event_start_s", 3.2},          {"event_end_s", 4.1}};
+  const Json other = {{"id", 0}, {"status", "judged"}, {"windows", {window(0, 4, false)}},
+                      {"verdict", {{"label", "normal"}, {"event_start_s", 0.0}, {"event_end_s", 0.5}}}};
+  const Json person = {{"id", 1},
+                       {"status", "judged"},
+                       {"windows", {window(0, 4, false), window(2, 6, true), window(4, 8, true)}},
+                       {"verdict", person_verdict}};
+  const Json verdict = {{"label", "abnormal"}, {"condition", "falling_down"}, {"person_id", 1}, {"start_s", 2.0},
+                        {"end_s", 8.0}};
+  const ClipOutcome o = oad2d::eval::score_clip(clip("fall", 3.0, 4.0), result_with(verdict, {other, person}, 9));
   EXPECT_EQ(o.status, ClipStatus::Judged);
   EXPECT_TRUE(o.flagged);
   EXPECT_TRUE(o.as_fall);
@@ -102,10 +109,10 @@ TEST(VideoScoring, AFoundFallGetsItsLatencyFromTheFirstWindowAfterTheStartAndIts
   EXPECT_DOUBLE_EQ(*o.latency_s, 3.0);        // window 2–6 s ends 3 s after the event's start
   EXPECT_NEAR(*o.span_offset_s, 0.2, 1e-12);  // max(|3.2 − 3|, |4.1 − 4|)
   // Without an event span the windows' span counts.
-  Json no_event = verdict;
-  no_event.erase("event_start_s");
-  no_event.erase("event_end_s");
-  const ClipOutcome w = oad2d::eval::score_clip(clip("fall", 3.0, 4.0), result_with(no_event, {person}, 9));
+  Json no_event = person;
+  no_event["verdict"].erase("event_start_s");
+  no_event["verdict"].erase("event_end_s");
+  const ClipOutcome w = oad2d::eval::score_clip(clip("fall", 3.0, 4.0), result_with(verdict, {other, no_event}, 9));
   EXPECT_DOUBLE_EQ(*w.span_offset_s, 4.0);    // max(|2 − 3|, |8 − 4|)
 }
 

@@ -72,6 +72,12 @@ TEST(EvalVideosCli, JudgesAManifestSkipsBadRowsResumesAndReRunsWhenTheOptionsCha
   EXPECT_NE(again.out.find("2 clips (0 analysed, 1 resumed)"), std::string::npos) << again.out;
   EXPECT_EQ(nlohmann::json::parse(read_text(out + "/results.json"))["clips"][0]["verdict"], hall["verdict"]);
 
+  // --rescore takes what is there, whatever options made it, and analyses nothing.
+  const auto rescored = run_cli({"eval-videos", "--manifest", dir.file("m.tsv"), "--out", out, "--rescore", "--",
+                                 "--max-frames", "10"});
+  ASSERT_EQ(rescored.exit_code, 0) << rescored.err;
+  EXPECT_NE(rescored.out.find("2 clips (0 analysed, 1 resumed)"), std::string::npos) << rescored.out;
+
   const auto changed = run_cli({"eval-videos", "--manifest", dir.file("m.tsv"), "--out", out, "--split", "test", "--",
                                 "--max-frames", "40"});
   ASSERT_EQ(changed.exit_code, 0) << changed.err;

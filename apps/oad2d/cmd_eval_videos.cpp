@@ -14,6 +14,7 @@
 
 #include "commands.hpp"
 #include "oad2d/core/logging.hpp"
+#include "oad2d/detect/classes.hpp"
 #include "oad2d/eval/video_benchmark.hpp"
 #include "oad2d/nn/runtime.hpp"
 
@@ -35,8 +36,10 @@ void run(EvalVideosArgs& a) {
   // The cores are shared among the clips that run side by side.
   o.threads_per_job = a.threads_per_job > 0 ? a.threads_per_job : std::max(1, oad2d::nn::policy_threads() / std::max(1, o.jobs));
   o.progress = oad2d::progress_enabled();
+  o.mc_half = oad2d::detect::mc_half_names();
   const auto r = oad2d::eval::run_video_benchmark(o);
-  std::cout << oad2d::eval::benchmark_markdown(r.groups, {}, {}, "eval-videos: " + o.manifest);
+  std::cout << oad2d::eval::benchmark_markdown(r.groups, {}, {}, "eval-videos: " + o.manifest)
+            << oad2d::eval::paper_tables_markdown(r.json["paper_tables"]);
   std::cout << "\n" << r.outcomes.size() << " clips (" << r.analysed << " analysed, " << r.resumed << " resumed), "
             << r.manifest.problems.size() << " manifest rows left out → " << o.out_dir << "/results.{json,md}\n";
 }

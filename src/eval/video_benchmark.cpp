@@ -310,11 +310,13 @@ VideoBenchmarkResult run_video_benchmark(const VideoBenchmarkOptions& o) {
   for (const auto& g : r.groups) r.json["groups"].push_back(group_json(g));
   r.json["clips"] = nlohmann::ordered_json::array();
   for (const auto& c : r.outcomes) r.json["clips"].push_back(outcome_json(c));
+  r.json["paper_tables"] = paper_tables(r.outcomes, o.mc_half);
   r.json["problems"] = nlohmann::ordered_json::array();
   for (const auto& p : r.manifest.problems) r.json["problems"].push_back({{"line", p.line}, {"clip", p.id}, {"problem", p.message}});
   write_file_atomic((fs::path(o.out_dir) / "results.json").string(), r.json.dump(2) + "\n");
   write_file_atomic((fs::path(o.out_dir) / "results.md").string(),
-                    benchmark_markdown(r.groups, r.outcomes, r.manifest.problems, "eval-videos: " + o.manifest));
+                    benchmark_markdown(r.groups, r.outcomes, r.manifest.problems, "eval-videos: " + o.manifest) +
+                        paper_tables_markdown(r.json["paper_tables"]));
   return r;
 }
 

@@ -42,6 +42,7 @@ struct VideoBenchmarkOptions {
   bool rescore = false;                     // score the results already in DIR, whatever made them
                                             // (no analysis; a clip without one is failed)
   std::vector<std::string> only_splits;     // run only these splits ("" = every clip)
+  std::vector<std::string> mc_half;         // the MC-Half conditions of Table 2 / 4 (detect::mc_half_names())
 };
 
 struct VideoBenchmarkResult {

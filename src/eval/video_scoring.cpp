@@ -1,6 +1,8 @@
 // Scoring real-video benchmark clips and groups (video_scoring.hpp).
 #include "oad2d/eval/video_scoring.hpp"
 
+#include "oad2d/eval/classification.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -183,6 +185,76 @@ std::vector<GroupScores> score_table(const std::vector<ClipOutcome>& outcomes, c
     }
   }
   return table;
+}
+
+namespace {
+
+std::string true_class(const ClipOutcome& o) { return o.clip.label == "fall" ? "falling_down" : o.clip.label; }
+std::string predicted_class(const ClipOutcome& o) {
+  return o.flagged && !o.verdict_condition.empty() ? o.verdict_condition : "normal";
+}
+
+nlohmann::ordered_json recognition(const std::vector<const ClipOutcome*>& clips) {
+  std::vector<std::string> y_true, y_pred;
+  for (const ClipOutcome* o : clips) y_true.push_back(true_class(*o)), y_pred.push_back(predicted_class(*o));
+  const auto r = classification_report(y_true, y_pred);
+  // Macro F1 over the set's true classes (a "normal" prediction is a miss, not a class of the set).
+  double f1 = 0;
+  int n = 0;
+  for (std::size_t k = 0; k < r.labels.size(); ++k)
+    if (std::find(y_true.begin(), y_true.end(), r.labels[k]) != y_true.end()) f1 += r.per_class[k].f1, ++n;
+  return {{"clips", clips.size()}, {"classes", n}, {"accuracy", r.accuracy}, {"macro_f1", n ? f1 / n : 0.0}};
+}
+
+}  // namespace
+
+nlohmann::ordered_json paper_tables(const std::vector<ClipOutcome>& outcomes, const std::vector<std::string>& mc_half) {
+  std::vector<const ClipOutcome*> mc, half, binary;
+  for (const auto& o : outcomes) {
+    const bool in_half = std::find(mc_half.begin(), mc_half.end(), true_class(o)) != mc_half.end();
+    if (o.clip.positive()) mc.push_back(&o);
+    if (o.clip.positive() && in_half) half.push_back(&o);
+    if (!o.clip.positive() || in_half) binary.push_back(&o);
+  }
+  nlohmann::ordered_json t = nlohmann::ordered_json::object();
+  if (mc.empty()) return t;
+  t["table2"] = {{"ntu_mc", recognition(mc)}};
+  if (!half.empty()) t["table2"]["mc_half"] = recognition(half);
+  std::vector<std::string> y_true, y_pred;
+  for (const ClipOutcome* o : binary) {
+    y_true.push_back(o->clip.positive() ? "abnormal" : "normal");
+    y_pred.push_back(o->flagged ? "abnormal" : "normal");
+  }
+  if (!binary.empty()) t["table4"] = report_json(classification_report(y_true, y_pred));
+  return t;
+}
+
+std::string paper_tables_markdown(const nlohmann::ordered_json& t) {
+  if (!t.contains("table2")) return "";
+  std::ostringstream md;
+  md << "\n## Table 2 on video — condition recognition (a clip judged normal is predicted normal)\n\n"
+        "| set | classes | clips | accuracy | macro F1 |\n|---|---|---|---|---|\n";
+  for (const char* set : {"ntu_mc", "mc_half"}) {
+    if (!t["table2"].contains(set)) continue;
+    const auto& r = t["table2"][set];
+    md << fmt::format("| {} | {} | {} | {:.3f} | {:.3f} |\n", std::string(set) == "ntu_mc" ? "NTU-MC" : "MC-Half",
+                      r["classes"].get<int>(), r["clips"].get<int>(), r["accuracy"].get<double>(),
+                      r["macro_f1"].get<double>());
+  }
+  if (t.contains("table4")) {
+    md << "\n## Table 4 on video — normal + MC-Half (a clip not judged is predicted normal)\n\n"
+          "| | precision | recall | F1 | support |\n|---|---|---|---|---|\n";
+    for (auto it = t["table4"].begin(); it != t["table4"].end(); ++it) {
+      if (it.key() == "accuracy") {
+        md << fmt::format("| accuracy | | | {:.3f} | |\n", it.value().get<double>());
+        continue;
+      }
+      const auto& c = it.value();
+      md << fmt::format("| {} | {:.3f} | {:.3f} | {:.3f} | {} |\n", it.key(), c["precision"].get<double>(),
+                        c["recall"].get<double>(), c["f1-score"].get<double>(), c["support"].get<std::int64_t>());
+    }
+  }
+  return md.str();
 }
 
 nlohmann::ordered_json outcome_json(const ClipOutcome& o) {

@@ -76,6 +76,19 @@ GroupScores score_group(const std::string& group, const std::vector<const ClipOu
 std::vector<GroupScores> score_table(const std::vector<ClipOutcome>& outcomes,
                                      const std::vector<std::string>& tag_columns);
 
+// The paper's tables on video (issue #20), as eval-detect gives them on skeletons:
+//   Table 2  condition recognition over the positive clips (NTU-MC: every condition; MC-Half:
+//            the `mc_half` conditions): accuracy and macro F1 of the scene verdict's condition,
+//            a fall clip being falling_down. Unlike eval-detect's forced choice among the
+//            conditions, a clip judged normal (or not judged) is predicted "normal": a camera
+//            that raised nothing named nothing.
+//   Table 4  normal vs abnormal over the ordinary and MC-Half clips: per-class precision,
+//            recall, F1, support (eval/classification.hpp, sklearn's definitions); a clip not
+//            judged is predicted normal (no alarm).
+// Empty ("{}") when the clips have no positive.
+nlohmann::ordered_json paper_tables(const std::vector<ClipOutcome>& outcomes, const std::vector<std::string>& mc_half);
+std::string paper_tables_markdown(const nlohmann::ordered_json& tables);
+
 nlohmann::ordered_json outcome_json(const ClipOutcome& o);
 nlohmann::ordered_json group_json(const GroupScores& g);
 // The table in Markdown: one line per group, then the clips that were wrong, not judged or

@@ -181,3 +181,34 @@ TEST(VideoBenchmark, Sha256MatchesTheStandardTestVectors) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(VideoScoring, PaperTablesOnVideoScoreConditionsAndTheBinaryTable) {
+  auto outcome = [](const std::string& label, bool flagged, const std::string& condition) {
+    ClipOutcome o;
+    o.clip.label = label;
+    o.status = ClipStatus::Judged;
+    o.flagged = flagged;
+    o.verdict_condition = condition;
+    return o;
+  };
+  const std::vector<ClipOutcome> clips = {outcome("fall", true, "falling_down"), outcome("fall", false, ""),
+                                          outcome("chest_pain", true, "chest_pain"), outcome("normal", false, ""),
+                                          outcome("normal", true, "yawn"),           outcome("yawn", true, "yawn")};
+  const auto t = oad2d::eval::paper_tables(clips, {"falling_down", "chest_pain"});
+  // NTU-MC: true falling_down, falling_down, chest_pain, yawn; predicted falling_down, normal, chest_pain, yawn.
+  EXPECT_EQ(t["table2"]["ntu_mc"]["clips"], 4);
+  EXPECT_DOUBLE_EQ(t["table2"]["ntu_mc"]["accuracy"].get<double>(), 0.75);
+  EXPECT_NEAR(t["table2"]["ntu_mc"]["macro_f1"].get<double>(), (2.0 / 3 + 1 + 1) / 3, 1e-12);
+  EXPECT_EQ(t["table2"]["mc_half"]["clips"], 3);
+  // Table 4: the 2 ordinary and 3 MC-Half clips; abnormal predicted for 3, right for 2.
+  EXPECT_NEAR(t["table4"]["abnormal"]["precision"].get<double>(), 2.0 / 3, 1e-12);
+  EXPECT_NEAR(t["table4"]["abnormal"]["recall"].get<double>(), 2.0 / 3, 1e-12);
+  EXPECT_EQ(t["table4"]["normal"]["support"], 2);
+  const std::string md = oad2d::eval::paper_tables_markdown(t);
+  EXPECT_NE(md.find("| NTU-MC | 3 | 4 | 0.750 |"), std::string::npos) << md;
+  EXPECT_TRUE(oad2d::eval::paper_tables({outcome("normal", false, "")}, {}).empty());
+}
+
+}  // namespace

@@ -145,6 +145,13 @@ MotionEvidence::MotionEvidence(const Motion& m, const EvidenceParams& params) : 
   tilted_down_pelvis_ = tilted_down_pelvis();
 }
 
+bool MotionEvidence::resting_pose(const std::vector<double>& dist, double radius) const {
+  const std::int64_t T = frames();
+  if (T == 0 || static_cast<double>(T) < p_.baseline_min_s * fps_) return false;
+  const auto near = std::count_if(dist.begin(), dist.end(), [&](double d) { return d < radius; });
+  return 2 * near >= T;
+}
+
 double MotionEvidence::tilted_down_pelvis() const {
   // The person's own standing pelvis height: the median over seen upright-trunk frames. Lifted
   // skeletons differ in scale and in how they fold the legs of a lying body (on UP-Fall's high
@@ -236,7 +243,9 @@ MotionEvidence::SeenFall MotionEvidence::seen_fall(std::int64_t begin, std::int6
 // what `oad2d evidence-params` prints and docs/detection.md shows; keep them in step with
 // the member functions they name.
 const std::vector<MotionEvidence::Signature>& MotionEvidence::signatures() {
-  static const char* const kFace = "a wrist within {head_reach_m} of the head joint for ≥ {brief_hold_s}";
+  static const char* const kFace =
+      "a wrist within {head_reach_m} of the head joint for ≥ {brief_hold_s} (for every hand pose: not one held in half "
+      "the frames of a track of ≥ {baseline_min_s}, the person's rest)";
   static const std::vector<Signature> table = {
       {"sneeze_cough", &MotionEvidence::hand_to_face, kFace},
       {"yawn", &MotionEvidence::hand_to_face, kFace},
@@ -294,6 +303,12 @@ EvidenceCheck MotionEvidence::reach(std::int64_t begin, std::int64_t end, const 
   c.checked = true;
   const auto [run, start] = longest_run(begin, end, [&](std::int64_t t) { return dist[t] < radius; });
   c.supported = run >= hold_frames(hold_s);
+  if (c.supported && resting_pose(dist, radius)) {
+    c.supported = false;
+    c.finding = std::string("a hand is held ") + where + " in at least half of the person's " +
+                seconds(static_cast<double>(frames()) / fps_) + ": their resting posture, not a sign";
+    return c;
+  }
   if (c.supported)
     c.finding = std::string("the ") + side_word(side[start]) + " hand is held " + where + " for " + seconds(run / fps_);
   else if (run > 0)
@@ -348,7 +363,7 @@ EvidenceCheck MotionEvidence::trunk_bent(std::int64_t begin, std::int64_t end) c
     c.finding = "the trunk is hidden or guessed for most of the window, so there is no bend to judge";
     return c;
   }
-  char b[160];
+  char b[200];
   if (run > 0)
     std::snprintf(b, sizeof b, "the trunk bends forward (up to %.0f°) for %s%s", most, seconds(run / fps_).c_str(),
                   c.supported ? "" : " only");
@@ -542,6 +557,13 @@ const std::vector<EvidenceParamInfo> kParamTable = {
      "share of a window's frames (or of a fall's low frames) whose trunk or feet must be seen to judge it",
      "half: legs guessed below the frame's edge are no gait (9cbba81); a track on a bush 'bent' with the trunk at "
      "confidence 0.12 (6012647); tracks sliding off their person are seen in 10–14 % of their low frames (a40db16)"},
+    {"baseline_min_s", &P::baseline_min_s, "s",
+     "a track this long has a resting posture of its own, that of its median frame: a hand pose (face, head, neck, "
+     "chest, back) held in at least half its frames is that rest, not a sign",
+     "tuning split (docs/benchmark.md): UP-Fall's desk worker has a hand 'at the chest' (on the keyboard) in 53 % and "
+     "66 % of 43–45 s; tuning false alarms 7 → 6, nothing else changed; synthetic clips are ≤ 10 s and unchanged; 20 s "
+     "keeps the baseline to tracks where one episode is a minority of the frames. A median forward lean as a baseline "
+     "for the vomiting bend was tried and changed nothing on the tuning split, so it was left out"},
     {"missing_evidence_likelihood", &P::missing_evidence_likelihood, "ratio",
      "factor on a condition's probability when its signature is missing (before renormalising)",
      "0.02, then 0.005 were tried: the visual baseline's uncalibrated p ≥ 0.9999 outweighed any ratio (74edd7b)"},

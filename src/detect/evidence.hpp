@@ -78,6 +78,8 @@ struct EvidenceParams {
   // What counts as seen, when the motion has confidences.
   double seen_confidence = 0.5;    // lifted confidence (0–1) of a wrist, or mean of the trunk's / feet's joints
   double seen_fraction_min = 0.5;  // fraction (0–1) of the frames whose trunk / feet must be seen
+  // A person's own resting posture: over a track this long, the posture of the median frame.
+  double baseline_min_s = 20;      // seconds of track before a person has a baseline posture
   // Weighing: the likelihood of a condition's motion lacking its signature, relative to having it.
   double missing_evidence_likelihood = 0.0;  // ratio (0–1)
   // Raising: the falling_down probability the embedded backends give a window whose motion
@@ -184,6 +186,9 @@ class MotionEvidence {
   std::optional<double> trunk_sway_deg(std::int64_t begin, std::int64_t end) const;
   // A tilted trunk's "down" pelvis height for this person (EvidenceParams::down_tilt_*).
   double tilted_down_pelvis() const;
+  // True when the track is long enough to have a baseline and dist < radius in at least half
+  // of its frames: then that hand pose is the person's rest, not a sign.
+  bool resting_pose(const std::vector<double>& dist, double radius) const;
 
   EvidenceParams p_;
   double fps_ = motion::kMotionFps;

@@ -478,6 +478,21 @@ TEST(KinematicEvidenceParams, AFallAtTheEndOfTheTrackCountsWithWhatTheTrackShows
   EXPECT_FALSE(MotionEvidence(fall_ending(8), strict).seen_fall(20, 48).found);
 }
 
+TEST(KinematicEvidenceParams, APersonsOwnRestingPostureIsNoSign) {
+  // 25 s (500 rows) with the hand at the face in 60 % of the frames: the person's rest (a desk
+  // worker's chin on the hand), not a yawn. The same hold in a 10-s track is a gesture.
+  const Motion rest = hand_in_front_of_head(standing(500), 0, 300, 0.10f);
+  const auto resting = MotionEvidence(rest).check("yawn", 100, 180);
+  EXPECT_FALSE(resting.supported);
+  EXPECT_NE(resting.finding.find("resting posture"), std::string::npos) << resting.finding;
+  EXPECT_TRUE(MotionEvidence(hand_in_front_of_head(standing(200), 0, 120, 0.10f)).check("yawn", 20, 100).supported);
+  // Held in 40 % of the 25 s: no baseline, a sign.
+  EXPECT_TRUE(MotionEvidence(hand_in_front_of_head(standing(500), 0, 200, 0.10f)).check("yawn", 100, 180).supported);
+  oad2d::detect::EvidenceParams longer;
+  longer.baseline_min_s = 30;
+  EXPECT_TRUE(MotionEvidence(rest, longer).check("yawn", 100, 180).supported);
+}
+
 TEST(KinematicEvidenceParams, SeenConfidenceAndMissingLikelihood) {
   // The wrist at confidence 0.4: unseen by default (0.5), seen with seen_confidence 0.3.
   Motion m = hand_in_front_of_head(standing(80), 20, 40, 0.10f);

@@ -25,13 +25,17 @@ git_dir_of() {  # owner/name → a git dir under $sources, or nothing
 
 built=0 kept=0 failed=0
 header=""
-while IFS= read -r line; do
+while IFS= read -r line || [ -n "$line" ]; do  # a last line without a newline counts
+  line=${line%$'\r'}                            # CRLF manifests
   [[ -z "$line" || "$line" == \#* ]] && continue
   # A tab is whitespace to read, which would merge empty cells: split on a non-space byte.
   IFS=$'\x1f' read -r -a cells <<<"${line//$'\t'/$'\x1f'}"
   if [ -z "$header" ]; then
     header=1
-    for i in "${!cells[@]}"; do declare "col_${cells[$i]}=$i"; done
+    for i in "${!cells[@]}"; do
+      [[ "${cells[$i]}" =~ ^[a-z_0-9]+$ ]] || { echo "$manifest: header column \"${cells[$i]}\" is not a plain name" >&2; exit 2; }
+      declare "col_${cells[$i]}=$i"
+    done
     for c in path sha256 source_repo source_commit source_path; do
       v="col_$c"; [ -n "${!v:-}" ] || { echo "$manifest: no $c column" >&2; exit 2; }
     done
@@ -39,12 +43,17 @@ while IFS= read -r line; do
   fi
   path=${cells[$col_path]} sha=${cells[$col_sha256]} repo=${cells[$col_source_repo]}
   commit=${cells[$col_source_commit]} src=${cells[$col_source_path]}
+  sha=${sha,,}
+  if [[ "$path" == /* || "/$path/" == */../* ]]; then
+    echo "FAIL $path: a clip path must stay inside OUT (no leading /, no ..)"; failed=$((failed + 1)); continue
+  fi
   dst="$out/$path"
   if [ -f "$dst" ] && [ "$(sha256sum "$dst" | cut -d' ' -f1)" = "$sha" ]; then kept=$((kept + 1)); continue; fi
   mkdir -p "$(dirname "$dst")"
   tmp="$dst.part"
   if [[ "$repo" == debian:* ]]; then
-    cp -- "$src" "$tmp" 2>/dev/null || { echo "FAIL $path: $src not found (install ${repo#debian:})"; failed=$((failed + 1)); continue; }
+    cp -- "$src" "$tmp" 2>/dev/null ||
+      { echo "FAIL $path: $src not found (install ${repo#debian:})"; rm -f "$tmp"; failed=$((failed + 1)); continue; }
   else
     gd=$(git_dir_of "$repo")
     if [ -z "$gd" ]; then echo "FAIL $path: no copy of $repo under $sources"; failed=$((failed + 1)); continue; fi

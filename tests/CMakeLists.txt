@@ -60,6 +60,8 @@ add_test(NAME dependency_check_fails_on_forbidden_edges
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_check_deps.py ${CMAKE_SOURCE_DIR}/scripts/check_deps.py)
 
 # No function in src/pipeline, src/lift or src/detect longer than 80 lines (issue #13).
+add_test(NAME build_clips_script
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_build_clips.sh ${CMAKE_SOURCE_DIR}/benchmarks/build_clips.sh)
 add_test(NAME function_length_check COMMAND python3 ${CMAKE_SOURCE_DIR}/scripts/check_function_length.py ${CMAKE_SOURCE_DIR})
 add_test(NAME function_length_check_fails_on_long_functions
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_check_function_length.py ${CMAKE_SOURCE_DIR}/scripts/check_function_length.py)

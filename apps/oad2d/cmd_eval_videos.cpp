@@ -1,5 +1,5 @@
 // oad2d eval-videos --manifest M.tsv --out DIR [--clips DIR] [--jobs N] [--split S,...]
-//                   [--reports] [--rescore] [-- analyze options ...]
+//                   [--reports] [--rescore] [--clip-timeout S] [-- analyze options ...]
 //
 // The real-video benchmark (src/eval/video_benchmark.hpp, docs/benchmark.md): `oad2d analyze`
 // on every clip of a manifest, side by side in `--jobs` child processes, resumable; per-clip
@@ -41,7 +41,8 @@ void run(EvalVideosArgs& a) {
   std::cout << oad2d::eval::benchmark_markdown(r.groups, {}, {}, "eval-videos: " + o.manifest)
             << oad2d::eval::paper_tables_markdown(r.json["paper_tables"]);
   std::cout << "\n" << r.outcomes.size() << " clips (" << r.analysed << " analysed, " << r.resumed << " resumed), "
-            << r.manifest.problems.size() << " manifest rows left out → " << o.out_dir << "/results.{json,md}\n";
+            << r.manifest.problems.size() << " manifest rows left out → " << o.out_dir << "/"
+            << oad2d::eval::results_stem(o) << ".{json,md}\n";
 }
 
 void add(CLI::App& app) {
@@ -57,6 +58,8 @@ void add(CLI::App& app) {
   cmd->add_option("--split", a->splits, "Only the clips of these splits, comma-separated (default every clip)");
   cmd->add_flag("--reports", o.reports, "Keep each clip's report.html");
   cmd->add_flag("--rescore", o.rescore, "Analyse nothing: score the results already in --out again");
+  cmd->add_option("--clip-timeout", o.clip_timeout_s, "Seconds after which one clip's analyze is stopped (0: none)")
+      ->capture_default_str();
   cmd->add_option("analyze-options", a->analyze_args, "After --: options for every analyze, e.g. -- --backend visual");
   cmd->callback([a] { run(*a); });
 }

@@ -3,6 +3,7 @@
 #include "oad2d/eval/video_benchmark.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,6 +12,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstring>
+#include <system_error>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -102,25 +104,53 @@ std::string tail_of_file(const std::string& path, std::size_t max_chars = 600) {
   return last_line == std::string::npos ? s : s.substr(last_line + 1);
 }
 
-// Runs argv with stdout and stderr into log_path; returns the exit status as the shell gives it
-// (128 + signal when killed).
-int run_child(const std::vector<std::string>& argv, const std::string& log_path) {
+// How a child ended.
+struct ChildExit {
+  int code = 0;          // exit code, when it exited
+  int signal = 0;        // the signal that killed it, else 0
+  bool timed_out = false;
+  std::string describe() const {
+    if (timed_out) return "stopped after the --clip-timeout";
+    if (signal) return std::string("killed by signal ") + std::to_string(signal) + " (" + strsignal(signal) + ")";
+    return "exited with " + std::to_string(code);
+  }
+};
+
+// Runs argv with stdout and stderr into log_path and no other descriptor of ours; kills it
+// after timeout_s (> 0).
+ChildExit run_child(const std::vector<std::string>& argv, const std::string& log_path, double timeout_s) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
   posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  // Files the other worker threads have open at this moment stay with us, not the child.
+  posix_spawn_file_actions_addclosefrom_np(&actions, 3);
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   pid_t pid = 0;
   const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw Error("eval-videos: cannot start " + argv[0] + ": " + std::strerror(rc));
+  if (rc != 0) throw Error("eval-videos: cannot start " + argv[0] + ": " + std::generic_category().message(rc));
+  ChildExit exit;
+  const auto t0 = std::chrono::steady_clock::now();
   int status = 0;
-  while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) throw Error("eval-videos: waitpid failed");
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  for (;;) {
+    const pid_t r = waitpid(pid, &status, timeout_s > 0 ? WNOHANG : 0);
+    if (r == pid) break;
+    if (r < 0 && errno != EINTR) throw Error("eval-videos: waitpid failed: " + std::generic_category().message(errno));
+    if (r == 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s) {
+      kill(pid, SIGKILL);
+      exit.timed_out = true;
+      timeout_s = 0;  // now wait for it to go
+    } else if (r == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+  if (WIFEXITED(status)) exit.code = WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) exit.signal = WTERMSIG(status);
+  return exit;
 }
 
 struct ClipRun {
@@ -139,7 +169,11 @@ class BenchmarkRunner {
     std::atomic<std::size_t> next{0};
     auto worker = [&] {
       for (std::size_t i; !stop_ && (i = next++) < clips.size();) {
-        outcomes_[i] = judge(*clips[i]);
+        try {
+          outcomes_[i] = judge(*clips[i]);
+        } catch (const std::exception& e) {  // one clip's trouble (I/O, a strange result) is that clip's
+          outcomes_[i] = failed_clip(*clips[i], e.what());
+        }
         bar.advance();
         log_clip(outcomes_[i], clips.size());
       }
@@ -159,6 +193,12 @@ class BenchmarkRunner {
  private:
   ClipOutcome judge(const VideoClip& clip) {
     const auto t0 = std::chrono::steady_clock::now();
+    const fs::path dir = fs::path(o_.out_dir) / "clips" / clip.id;
+    if (o_.rescore) {
+      std::string why;
+      if (auto resumed = resume(clip, dir, std::string(), &why)) return *resumed;
+      return failed_clip(clip, "--rescore: " + why);
+    }
     std::string clip_sha;
     try {
       clip_sha = sha256_file(clip.path);
@@ -167,58 +207,65 @@ class BenchmarkRunner {
     }
     if (!clip.sha256.empty() && clip.sha256 != clip_sha)
       return failed_clip(clip, "the file's SHA-256 is " + clip_sha + ", the manifest says " + clip.sha256);
-    const fs::path dir = fs::path(o_.out_dir) / "clips" / clip.id;
     const std::string key = sha256_string(fingerprint_ + "\n" + clip_sha);
-    if (const auto resumed = resume(clip, dir, o_.rescore ? std::string() : key)) return *resumed;
-    if (o_.rescore) return failed_clip(clip, "--rescore: no earlier result in " + dir.string());
+    if (const auto resumed = resume(clip, dir, key)) return *resumed;
     ClipOutcome o = analyse(clip, dir, key);
     o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return o;
   }
 
-  std::optional<ClipOutcome> resume(const VideoClip& clip, const fs::path& dir, const std::string& key) {
+  // The earlier result in `dir` when its key matches (any key when `key` is empty: rescore);
+  // why not in `why`. A damaged earlier result is analysed again.
+  std::optional<ClipOutcome> resume(const VideoClip& clip, const fs::path& dir, const std::string& key,
+                                    std::string* why = nullptr) {
     std::ifstream in(dir / "eval_key.json");
-    if (!in) return std::nullopt;
+    if (!in) {
+      if (why) *why = "no earlier result in " + dir.string();
+      return std::nullopt;
+    }
     try {
       const Json k = Json::parse(in);
-      if (!key.empty() && k.value("key", "") != key) return std::nullopt;  // "" (rescore): any result
+      if (!key.empty() && k.value("key", "") != key) return std::nullopt;
       std::ifstream r(dir / "result.json");
       ClipOutcome o = score_clip(clip, Json::parse(r));
       o.resumed = true;
       ++resumed_;
       return o;
-    } catch (const std::exception&) {
-      return std::nullopt;  // a damaged earlier result is analysed again
+    } catch (const std::exception& e) {
+      if (why) *why = "the earlier result in " + dir.string() + " is unreadable: " + e.what();
+      return std::nullopt;
     }
   }
 
   ClipOutcome analyse(const VideoClip& clip, const fs::path& dir, const std::string& key) {
-    const fs::path partial = dir.string() + ".partial";
+    // A partial folder of this process only: one left by an interrupted run (whose analyze may
+    // still be writing) is never reused.
+    const fs::path partial = dir.string() + ".partial." + std::to_string(getpid());
     const std::string log = dir.string() + ".log";
     std::error_code ec;
     fs::remove_all(partial, ec);
-    fs::create_directories(partial.parent_path());
     std::vector<std::string> argv = {program_, "-q", "--threads", std::to_string(std::max(1, o_.threads_per_job)),
                                      "analyze", clip.path, "--out", partial.string()};
     if (!o_.reports) argv.push_back("--no-report");
     argv.insert(argv.end(), o_.analyze_args.begin(), o_.analyze_args.end());
-    const int rc = run_child(argv, log);
+    const ChildExit exit = run_child(argv, log, o_.clip_timeout_s);
     ++analysed_;
-    if (rc == 2) {
+    if (exit.code == 2 && !exit.signal && !exit.timed_out) {
       std::lock_guard<std::mutex> lock(mutex_);
       stop_ = true;
       usage_error_ = tail_of_file(log);
     }
-    if (rc != 0) {
+    if (exit.code != 0 || exit.signal || exit.timed_out) {
       fs::remove_all(partial, ec);
-      return failed_clip(clip, "analyze exited with " + std::to_string(rc) + ": " + tail_of_file(log) + " (log: " + log + ")");
+      return failed_clip(clip, "analyze " + exit.describe() + ": " + tail_of_file(log) + " (log: " + log + ")");
     }
     Json result;
     try {
       std::ifstream r(partial / "result.json");
       result = Json::parse(r);
     } catch (const std::exception& e) {
-      return failed_clip(clip, std::string("analyze wrote no readable result.json: ") + e.what());
+      fs::remove_all(partial, ec);
+      return failed_clip(clip, std::string("analyze wrote no readable result.json: ") + e.what() + " (log: " + log + ")");
     }
     fs::rename(log, partial / "analyze.log", ec);
     write_file_atomic((partial / "eval_key.json").string(),
@@ -253,10 +300,18 @@ bool wanted(const VideoClip& c, const std::vector<std::string>& splits) {
 nlohmann::ordered_json options_json(const VideoBenchmarkOptions& o) {
   return {{"manifest", o.manifest},     {"clips_dir", o.clips_dir}, {"jobs", o.jobs},
           {"threads_per_job", o.threads_per_job}, {"analyze_args", o.analyze_args},
-          {"splits", o.only_splits}, {"rescore", o.rescore}};
+          {"splits", o.only_splits}, {"rescore", o.rescore}, {"clip_timeout_s", o.clip_timeout_s}};
 }
 
 }  // namespace
+
+// "results", or "results-tune" / "results-tune+test" for a run of some splits, so that a run
+// of one split never overwrites the table of another.
+std::string results_stem(const VideoBenchmarkOptions& o) {
+  std::string stem = "results";
+  for (std::size_t i = 0; i < o.only_splits.size(); ++i) stem += (i ? "+" : "-") + o.only_splits[i];
+  return stem;
+}
 
 std::string sha256_string(const std::string& bytes) {
   Sha256 h;
@@ -295,12 +350,17 @@ VideoBenchmarkResult run_video_benchmark(const VideoBenchmarkOptions& o) {
   VideoBenchmarkResult r;
   r.manifest = read_video_manifest(o.manifest, o.clips_dir);
   for (const auto& p : r.manifest.problems) spdlog::warn("{}:{}: {}: {} (row skipped)", o.manifest, p.line, p.id, p.message);
+  if (r.manifest.clips.empty()) throw InputError(o.manifest, "no usable row (every row was left out, above)");
   std::vector<const VideoClip*> clips;
   for (const auto& c : r.manifest.clips)
     if (wanted(c, o.only_splits)) clips.push_back(&c);
+  if (clips.empty()) spdlog::warn("eval-videos: no clip of the splits asked for");
+  // /proc/self/exe runs the image that is running even if the file is rebuilt meanwhile, so
+  // the key (which hashes that image, read once here) always describes what ran.
   const std::string program = o.program.empty() ? self_program() : o.program;
-  fs::create_directories(o.out_dir);
-  BenchmarkRunner runner(o, program, run_fingerprint(o, program));
+  const std::string spawned = o.program.empty() ? std::string("/proc/self/exe") : o.program;
+  fs::create_directories(fs::path(o.out_dir) / "clips");
+  BenchmarkRunner runner(o, spawned, o.rescore ? std::string() : run_fingerprint(o, program));
   r.outcomes = runner.run(clips);
   r.analysed = runner.analysed();
   r.resumed = runner.resumed();
@@ -313,8 +373,11 @@ VideoBenchmarkResult run_video_benchmark(const VideoBenchmarkOptions& o) {
   r.json["paper_tables"] = paper_tables(r.outcomes, o.mc_half);
   r.json["problems"] = nlohmann::ordered_json::array();
   for (const auto& p : r.manifest.problems) r.json["problems"].push_back({{"line", p.line}, {"clip", p.id}, {"problem", p.message}});
-  write_file_atomic((fs::path(o.out_dir) / "results.json").string(), r.json.dump(2) + "\n");
-  write_file_atomic((fs::path(o.out_dir) / "results.md").string(),
+  // Manifest cells and log tails may hold bytes that are not UTF-8: replaced, never fatal.
+  const std::string stem = results_stem(o);
+  write_file_atomic((fs::path(o.out_dir) / (stem + ".json")).string(),
+                    r.json.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  write_file_atomic((fs::path(o.out_dir) / (stem + ".md")).string(),
                     benchmark_markdown(r.groups, r.outcomes, r.manifest.problems, "eval-videos: " + o.manifest) +
                         paper_tables_markdown(r.json["paper_tables"]));
   return r;

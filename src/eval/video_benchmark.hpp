@@ -7,16 +7,18 @@
 // Output folder:
 //   DIR/clips/<id>/result.json    what analyze wrote (+ motion_<id>.npz, report.html, analyze.log)
 //   DIR/clips/<id>/eval_key.json  what the result was made from (below)
-//   DIR/results.json              {"format": "oad2d-eval-videos", "manifest", "options",
-//                                  "groups": [...], "clips": [...], "problems": [...]}
-//   DIR/results.md                the same as a Markdown table
-// A clip is analysed into DIR/clips/<id>.partial and renamed when analyze has succeeded, so an
+//   DIR/results.json              {"format": "oad2d-eval-videos", "options", "groups": [...],
+//                                  "clips": [...], "paper_tables": {...}, "problems": [...]}
+//   DIR/results.md                the same as Markdown tables
+//   (results-<split>[+<split>].json / .md for a run of some splits only)
+// A clip is analysed into DIR/clips/<id>.partial.<pid> and renamed when analyze has succeeded, so an
 // interrupted run leaves no half result; running again resumes: a clip whose eval_key.json
 // matches is not analysed again. The key is the SHA-256 of the clip's bytes, the oad2d
 // program's bytes, every file of the model folders it loads, and the analyze options.
 //
 // A clip whose file does not match the manifest's sha256, or that analyze cannot read (exit 3)
-// or crashes on, is reported as failed and the others go on. An analyze option that analyze
+// or crashes on (or that runs past clip_timeout_s), is reported as failed and the others go on.
+// A manifest without a usable row is an InputError. An analyze option that analyze
 // rejects (exit 2) stops the run: every clip would fail the same way.
 // With `rescore`, nothing is analysed: the results already in DIR are scored again (after a
 // change to the scoring or the manifest's event times), whatever program made them.
@@ -39,6 +41,7 @@ struct VideoBenchmarkOptions {
   int threads_per_job = 1;                  // each child's --threads
   bool reports = false;                     // keep report.html (analyze --no-report otherwise)
   bool progress = false;
+  double clip_timeout_s = 0;                // > 0: an analyze running longer is stopped (clip failed)
   bool rescore = false;                     // score the results already in DIR, whatever made them
                                             // (no analysis; a clip without one is failed)
   std::vector<std::string> only_splits;     // run only these splits ("" = every clip)
@@ -54,6 +57,8 @@ struct VideoBenchmarkResult {
 };
 
 VideoBenchmarkResult run_video_benchmark(const VideoBenchmarkOptions& options);
+// The name of the result files without extension: "results", or "results-<split>[+<split>...]".
+std::string results_stem(const VideoBenchmarkOptions& options);
 
 // Lower-case hex SHA-256 of a file's bytes / of a string. Throws InputError naming the file.
 std::string sha256_file(const std::string& path);

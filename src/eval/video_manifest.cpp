@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -116,6 +117,52 @@ VideoClip parse_row(const Header& h, const std::vector<std::string>& row, int li
   return c;
 }
 
+bool is_safe_id(const std::string& id) {
+  // The id names the clip's folder under DIR/clips: it must stay one plain folder name.
+  if (id.empty() || id[0] == '.' || id.size() > 200) return false;
+  for (const char* suffix : {".partial", ".log"})
+    if (id.size() >= std::strlen(suffix) && id.compare(id.size() - std::strlen(suffix), std::string::npos, suffix) == 0)
+      return false;
+  return std::all_of(id.begin(), id.end(), [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.' || ch == '+';
+  });
+}
+
+// An id for an unnamed row from its path's stem: unsafe characters become '_'.
+std::string id_from_stem(std::string stem) {
+  for (char& ch : stem)
+    if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.' || ch == '+')) ch = '_';
+  if (stem.empty() || stem[0] == '.') stem.insert(0, "clip");
+  return is_safe_id(stem) ? stem : "clip";
+}
+
+struct RawRow {
+  int line;
+  std::vector<std::string> cells;
+};
+
+// Every id handed out is unique: named rows keep theirs (a repeat is a problem), unnamed rows
+// get their stem, suffixed _2, _3 ... past every id already taken or named anywhere.
+void assign_ids(VideoManifest& m, std::vector<std::pair<VideoClip, bool>>& parsed) {
+  std::set<std::string> named, taken;
+  for (const auto& [c, is_named] : parsed)
+    if (is_named) named.insert(c.id);
+  for (auto& [c, is_named] : parsed) {
+    if (is_named) {
+      if (!taken.insert(c.id).second) {
+        m.problems.push_back({c.line, c.id, "id \"" + c.id + "\" is used twice"});
+        continue;
+      }
+    } else {
+      const std::string base = c.id;
+      for (int k = 2; taken.count(c.id) || named.count(c.id); ++k) c.id = base + "_" + std::to_string(k);
+      taken.insert(c.id);
+    }
+    m.clips.push_back(std::move(c));
+  }
+  std::sort(m.problems.begin(), m.problems.end(), [](const ManifestProblem& a, const ManifestProblem& b) { return a.line < b.line; });
+}
+
 }  // namespace
 
 bool is_provenance_column(const std::string& column) { return kProvenance.count(column) > 0; }
@@ -125,12 +172,13 @@ VideoManifest read_video_manifest(const std::string& manifest_path, const std::s
   if (!in) throw InputError(manifest_path, "cannot read the manifest");
   VideoManifest m;
   m.path = manifest_path;
-  const fs::path root = clips_dir.empty() ? fs::path(manifest_path).parent_path() : fs::path(clips_dir);
+  // Absolute, so that a clip path never reads as an option of the analyze it is given to.
+  const fs::path root = fs::absolute(clips_dir.empty() ? fs::path(manifest_path).parent_path() : fs::path(clips_dir));
   std::optional<Header> header;
-  std::map<std::string, int> id_uses;
-  std::set<std::string> explicit_ids;
+  std::vector<std::pair<VideoClip, bool>> parsed;
   std::string line;
   for (int n = 1; std::getline(in, line); ++n) {
+    if (n == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
     if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
     if (!header) {
       header = parse_header(line, manifest_path);
@@ -139,18 +187,19 @@ VideoManifest read_video_manifest(const std::string& manifest_path, const std::s
       continue;
     }
     const auto row = split_tabs(line);
+    const std::string named_id = header->cell(row, "id");
     try {
       VideoClip c = parse_row(*header, row, n, root, check_files);
-      const bool named = !header->cell(row, "id").empty();
-      if (named && !explicit_ids.insert(c.id).second) throw InputError("id \"" + c.id + "\" is used twice");
-      if (const int uses = ++id_uses[c.id]; uses > 1 && !named) c.id += "_" + std::to_string(uses);
-      m.clips.push_back(std::move(c));
+      if (!named_id.empty() && !is_safe_id(named_id))
+        throw InputError("id \"" + named_id + "\" is not a plain name (letters, digits, . _ - +, not starting with .)");
+      if (named_id.empty()) c.id = id_from_stem(c.id);
+      parsed.emplace_back(std::move(c), !named_id.empty());
     } catch (const InputError& e) {
-      const std::string who = header->cell(row, "id").empty() ? header->cell(row, "path") : header->cell(row, "id");
-      m.problems.push_back({n, who, e.what()});
+      m.problems.push_back({n, named_id.empty() ? header->cell(row, "path") : named_id, e.what()});
     }
   }
   if (!header) throw InputError(manifest_path, "empty manifest: no header line");
+  assign_ids(m, parsed);
   return m;
 }
 

@@ -61,13 +61,26 @@ Json deciding_person_verdict(const Json& result, const Json& scene) {
 void score_event(const VideoClip& clip, const Json& result, const std::vector<Span>& windows, ClipOutcome& o) {
   const double ev_start = *clip.event_start_s, ev_end = *clip.event_end_s;
   for (const Span& w : windows)  // the earliest-ending window that saw some of the event
-    if (w.end >= ev_start && (!o.latency_s || w.end - ev_start < *o.latency_s)) o.latency_s = w.end - ev_start;
+    if (w.end >= ev_start && w.start <= ev_end && (!o.latency_s || w.end - ev_start < *o.latency_s))
+      o.latency_s = w.end - ev_start;
   if (!o.flagged) return;
   const Json scene = result.value("verdict", Json::object());
   const Json verdict = deciding_person_verdict(result, scene);
-  const bool has_event_span = verdict.contains("event_start_s") && verdict["event_start_s"].is_number();
-  o.flagged_start_s = has_event_span ? num(verdict, "event_start_s") : num(verdict, "start_s", num(scene, "start_s"));
-  o.flagged_end_s = has_event_span ? num(verdict, "event_end_s") : num(verdict, "end_s", num(scene, "end_s"));
+  auto number = [](const Json& j, const char* key) -> std::optional<double> {
+    const auto it = j.find(key);
+    return it != j.end() && it->is_number() ? std::optional<double>(it->get<double>()) : std::nullopt;
+  };
+  auto first_of = [](std::optional<double> a, std::optional<double> b) { return a ? a : b; };
+  const bool has_event_span = number(verdict, "event_start_s") && number(verdict, "event_end_s");
+  o.flagged_start_s = has_event_span ? number(verdict, "event_start_s")
+                                     : first_of(number(verdict, "start_s"), number(scene, "start_s"));
+  o.flagged_end_s = has_event_span ? number(verdict, "event_end_s")
+                                   : first_of(number(verdict, "end_s"), number(scene, "end_s"));
+  if (!o.flagged_start_s || !o.flagged_end_s) {  // a verdict without times has no span to score
+    o.flagged_start_s.reset();
+    o.flagged_end_s.reset();
+    return;
+  }
   o.span_offset_s = std::max(std::abs(*o.flagged_start_s - ev_start), std::abs(*o.flagged_end_s - ev_end));
 }
 
@@ -210,7 +223,12 @@ nlohmann::ordered_json recognition(const std::vector<const ClipOutcome*>& clips)
 
 nlohmann::ordered_json paper_tables(const std::vector<ClipOutcome>& outcomes, const std::vector<std::string>& mc_half) {
   std::vector<const ClipOutcome*> mc, half, binary;
+  int failed = 0;
   for (const auto& o : outcomes) {
+    if (o.status == ClipStatus::Failed) {  // no verdict at all: not a prediction of either kind
+      ++failed;
+      continue;
+    }
     const bool in_half = std::find(mc_half.begin(), mc_half.end(), true_class(o)) != mc_half.end();
     if (o.clip.positive()) mc.push_back(&o);
     if (o.clip.positive() && in_half) half.push_back(&o);
@@ -218,6 +236,7 @@ nlohmann::ordered_json paper_tables(const std::vector<ClipOutcome>& outcomes, co
   }
   nlohmann::ordered_json t = nlohmann::ordered_json::object();
   if (mc.empty()) return t;
+  t["failed_clips_left_out"] = failed;
   t["table2"] = {{"ntu_mc", recognition(mc)}};
   if (!half.empty()) t["table2"]["mc_half"] = recognition(half);
   std::vector<std::string> y_true, y_pred;
@@ -285,17 +304,21 @@ nlohmann::ordered_json outcome_json(const ClipOutcome& o) {
 }
 
 nlohmann::ordered_json group_json(const GroupScores& g) {
+  // A rate whose denominator is 0 is undefined: null, not 0.
+  auto rate = [](double value, int den) { return den ? nlohmann::ordered_json(value) : nlohmann::ordered_json(nullptr); };
+  const int flagged = g.found + g.false_positive_clips;
   return {{"group", g.group},
           {"clips", g.clips},
           {"positives", g.positives},
           {"ordinary", g.ordinary},
           {"found", g.found},
           {"found_as_fall", g.found_as_fall},
+          {"false_positive_clips", g.false_positive_clips},
           {"ordinary_normal", g.ordinary_normal},
-          {"sensitivity", g.sensitivity},
-          {"specificity", g.specificity},
-          {"precision", g.precision},
-          {"f1", g.f1},
+          {"sensitivity", rate(g.sensitivity, g.positives)},
+          {"specificity", rate(g.specificity, g.ordinary)},
+          {"precision", rate(g.precision, flagged)},
+          {"f1", rate(g.f1, g.positives > 0 && flagged > 0 ? 1 : 0)},
           {"latency_n", g.latency_n},
           {"latency_median_s", g.latency_median_s},
           {"latency_max_s", g.latency_max_s},
@@ -306,10 +329,39 @@ nlohmann::ordered_json group_json(const GroupScores& g) {
           {"span_max_s", g.span_max_s},
           {"ordinary_hours", g.ordinary_hours},
           {"false_alarms", g.false_alarms},
-          {"false_alarms_per_hour", g.false_alarms_per_hour},
+          {"false_alarms_per_hour", rate(g.false_alarms_per_hour, g.ordinary)},
           {"not_judged", g.not_judged},
           {"failed", g.failed}};
 }
+
+namespace {
+
+// Text fit for one Markdown table cell.
+std::string cell(std::string s) {
+  std::replace(s.begin(), s.end(), '|', '/');
+  std::replace(s.begin(), s.end(), '\n', ' ');
+  return s;
+}
+
+// A group row where a rate is undefined (no positive, no ordinary clip, nothing flagged): "—".
+std::string group_row_with_gaps(const GroupScores& g) {
+  auto rate = [](int num, int den, double value) {
+    return den ? fmt::format("{}/{} ({:.2f})", num, den, value) : std::string("—");
+  };
+  const bool flagged = g.found + g.false_positive_clips > 0;
+  return fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", g.group, g.clips,
+                     rate(g.found, g.positives, g.sensitivity), g.positives ? std::to_string(g.found_as_fall) : "—",
+                     rate(g.ordinary_normal, g.ordinary, g.specificity),
+                     flagged ? fmt::format("{:.2f}", g.precision) : "—",
+                     g.positives && flagged ? fmt::format("{:.2f}", g.f1) : "—",
+                     g.latency_n ? fmt::format("{:.2f} / {:.2f}", g.latency_median_s, g.latency_max_s) : "—",
+                     g.span_n ? fmt::format("{}/{}", g.span_within, g.span_n) : "—",
+                     g.span_n ? fmt::format("{:.2f} / {:.2f}", g.span_median_s, g.span_max_s) : "—",
+                     g.ordinary ? fmt::format("{:.2f} ({:.3f})", g.false_alarms_per_hour, g.ordinary_hours) : "—",
+                     g.not_judged, g.failed);
+}
+
+}  // namespace
 
 std::string benchmark_markdown(const std::vector<GroupScores>& groups, const std::vector<ClipOutcome>& outcomes,
                                const std::vector<ManifestProblem>& problems, const std::string& title) {
@@ -318,24 +370,28 @@ std::string benchmark_markdown(const std::vector<GroupScores>& groups, const std
   md << "| group | clips | falls found | as falling down | ordinary normal | precision | F1 | latency median / max (s) "
         "| span within 1.5 s | span median / max (s) | false alarms / h (ordinary h) | not judged | failed |\n";
   md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& g : groups)
+  for (const auto& g : groups) {
+    if (g.positives == 0 || g.ordinary == 0 || g.found + g.false_positive_clips == 0) {
+      md << group_row_with_gaps(g);
+      continue;
+    }
     md << fmt::format("| {} | {} | {}/{} ({:.2f}) | {} | {}/{} ({:.2f}) | {:.2f} | {:.2f} | {:.2f} / {:.2f} | {}/{} | {:.2f} / {:.2f} "
                       "| {:.2f} ({:.3f}) | {} | {} |\n",
                       g.group, g.clips, g.found, g.positives, g.sensitivity, g.found_as_fall, g.ordinary_normal, g.ordinary,
                       g.specificity, g.precision, g.f1, g.latency_median_s, g.latency_max_s, g.span_within, g.span_n,
                       g.span_median_s, g.span_max_s, g.false_alarms_per_hour, g.ordinary_hours, g.not_judged, g.failed);
-  md << "\n## Clips judged wrong, not judged or failed\n\n| clip | label | status | verdict | why |\n|---|---|---|---|---|\n";
+  }
+  if (!outcomes.empty())
+    md << "\n## Clips judged wrong, not judged or failed\n\n| clip | label | status | verdict | why |\n|---|---|---|---|---|\n";
   for (const auto& o : outcomes) {
     if (o.correct() && o.status == ClipStatus::Judged) continue;
-    std::string why = o.reason.substr(0, 240);
-    std::replace(why.begin(), why.end(), '|', '/');
-    std::replace(why.begin(), why.end(), '\n', ' ');
+    const std::string why = cell(o.reason.substr(0, 240));
     md << "| " << o.clip.id << " | " << o.clip.label << " | " << clip_status_name(o.status) << " | " << o.verdict_label
        << (o.verdict_condition.empty() ? "" : " (" + o.verdict_condition + ")") << " | " << why << " |\n";
   }
   if (!problems.empty()) {
     md << "\n## Manifest rows left out\n\n| line | clip | problem |\n|---|---|---|\n";
-    for (const auto& p : problems) md << "| " << p.line << " | " << p.id << " | " << p.message << " |\n";
+    for (const auto& p : problems) md << "| " << p.line << " | " << cell(p.id) << " | " << cell(p.message) << " |\n";
   }
   return md.str();
 }

@@ -9,8 +9,8 @@
 //                  as a miss for a positive and as not-normal for an ordinary clip, because a
 //                  deployed camera that says nothing has not said "normal")
 //   latency_s      for a positive with event times: the end of the first abnormal window (of
-//                  any person) that ends after the event starts, minus the event's start —
-//                  the earliest a window that saw the event could have raised it
+//                  any person) that overlaps the event, minus the event's start — the earliest
+//                  a window that saw the event could have raised it
 //   span_offset_s  for a found positive with event times: max(|start − event start|,
 //                  |end − event end|) of the flagged span, where the flagged span is the
 //                  event span (e.g. the pelvis drop of a fall) of the person the scene's
@@ -20,7 +20,8 @@
 // Per group (every clip, each split, each tag value within each split): sensitivity = found /
 // positives, specificity = judged normal / ordinary, precision, F1, latency and span offsets
 // (median, max, fraction within 1.5 s), false alarms per hour of ordinary footage, clips not
-// judged and clips that failed.
+// judged and clips that failed. A rate whose denominator is 0 is null in JSON, "—" in Markdown.
+// A failed clip counts as a miss for a positive and as not normal for an ordinary clip.
 #include <optional>
 #include <string>
 #include <vector>
@@ -85,7 +86,8 @@ std::vector<GroupScores> score_table(const std::vector<ClipOutcome>& outcomes,
 //   Table 4  normal vs abnormal over the ordinary and MC-Half clips: per-class precision,
 //            recall, F1, support (eval/classification.hpp, sklearn's definitions); a clip not
 //            judged is predicted normal (no alarm).
-// Empty ("{}") when the clips have no positive.
+// Failed clips (no verdict) are left out of both, and counted. Empty ("{}") when the clips
+// have no positive.
 nlohmann::ordered_json paper_tables(const std::vector<ClipOutcome>& outcomes, const std::vector<std::string>& mc_half);
 std::string paper_tables_markdown(const nlohmann::ordered_json& tables);
 

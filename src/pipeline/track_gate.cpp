@@ -1,5 +1,6 @@
 // The track-quality gate of the back end (back_end.hpp).
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include <Eigen/Dense>
@@ -46,7 +47,7 @@ TrackQuality track_quality(const vision::PersonTrack& track) {
     float x0 = 1e9f, y0 = 1e9f, x1 = -1e9f, y1 = -1e9f;
     for (const auto& p : pose.image) x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x), y1 = std::max(y1, p.y);
     extents.push_back(std::max(x1 - x0, y1 - y0));
-    inconsistency.push_back(pose_inconsistency(pose));
+    if (const double x = pose_inconsistency(pose); std::isfinite(x)) inconsistency.push_back(x);
     if (pose.visibility.size() == vision::kPoseLandmarkCount) {
       for (int k : kMajor) vis += pose.visibility[k];
       n += static_cast<std::int64_t>(std::size(kMajor));

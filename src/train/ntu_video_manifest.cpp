@@ -45,6 +45,10 @@ std::string subset_tag(int action, const std::string& cls) {
 }  // namespace
 
 NtuVideoManifest ntu_video_manifest(const std::string& folder, NtuDataset dataset, NtuProtocol protocol) {
+  if ((protocol == NtuProtocol::CrossView && dataset != NtuDataset::NTU60) ||
+      (protocol == NtuProtocol::CrossSetup && dataset != NtuDataset::NTU120))
+    throw UsageError(std::string("ntu-video-manifest: the ") + datasets::to_string(protocol) + " protocol is not defined for " +
+                     datasets::to_string(dataset) + " (cross-view: NTU-60, cross-setup: NTU-120)");
   if (!fs::is_directory(folder)) throw InputError(folder, "not a folder (NTU RGB+D videos expected)");
   std::vector<fs::path> files;
   for (const auto& e : fs::recursive_directory_iterator(folder))

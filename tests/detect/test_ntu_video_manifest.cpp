@@ -69,6 +69,11 @@ TEST(NtuVideoManifest, AFolderWithoutNtuVideosIsAnInputError) {
                oad2d::InputError);
   EXPECT_THROW(oad2d::train::ntu_video_manifest(dir.file("none"), ds::NtuDataset::NTU120, ds::NtuProtocol::CrossSubject),
                oad2d::InputError);
+  // A protocol the release does not define is a usage error, not a manifest without splits.
+  EXPECT_THROW(oad2d::train::ntu_video_manifest(dir.path(), ds::NtuDataset::NTU120, ds::NtuProtocol::CrossView),
+               oad2d::UsageError);
+  EXPECT_THROW(oad2d::train::ntu_video_manifest(dir.path(), ds::NtuDataset::NTU60, ds::NtuProtocol::CrossSetup),
+               oad2d::UsageError);
 }
 
 }  // namespace

@@ -1,7 +1,9 @@
 // The real-video benchmark's manifest, per-clip scoring and table (eval/video_*.hpp), on
 // manifests and result.json documents made here; the end-to-end run with real analyze child
-// processes is tests/cli/test_cli_eval_videos.cpp.
+// processes is tests/pipeline/test_eval_videos_cli.cpp.
 #include <gtest/gtest.h>
+
+#include <filesystem>
 
 #include <nlohmann/json.hpp>
 
@@ -209,6 +211,51 @@ TEST(VideoScoring, PaperTablesOnVideoScoreConditionsAndTheBinaryTable) {
   const std::string md = oad2d::eval::paper_tables_markdown(t);
   EXPECT_NE(md.find("| NTU-MC | 3 | 4 | 0.750 |"), std::string::npos) << md;
   EXPECT_TRUE(oad2d::eval::paper_tables({outcome("normal", false, "")}, {}).empty());
+}
+
+}  // namespace
+
+namespace {
+
+TEST(VideoManifest, IdsStayPlainFolderNamesAndAreUniqueAcrossNamedAndUnnamedRows) {
+  TempDir dir;
+  for (const char* f : {"a.mp4", "x_a.mp4", "..mp4"}) write_text(dir.file(f), "x");
+  std::filesystem::create_directories(dir.file("y"));
+  write_text(dir.file("y/a.mp4"), "x");
+  write_text(dir.file("m.tsv"),
+             "\xEF\xBB\xBFid\tpath\tlabel\n"  // a byte-order mark before the header
+             "\ta.mp4\tnormal\n"              // unnamed: "a_2" (a later row names "a")
+             "a\ty/a.mp4\tnormal\n"
+             "a_3\ta.mp4\tnormal\n"
+             "\ty/a.mp4\tnormal\n"            // unnamed: a, a_2 and a_3 are taken → a_4
+             "a\ta.mp4\tnormal\n"             // named twice
+             "..\ta.mp4\tnormal\n"            // would be the clips folder's parent
+             "../../x\ta.mp4\tnormal\n"
+             "x.partial\ta.mp4\tnormal\n"
+             "\t..mp4\tnormal\n");            // stem "." → a plain name
+  const auto m = oad2d::eval::read_video_manifest(dir.file("m.tsv"));
+  std::vector<std::string> ids;
+  for (const auto& c : m.clips) ids.push_back(c.id);
+  EXPECT_EQ(ids, (std::vector<std::string>{"a_2", "a", "a_3", "a_4", "clip."}));
+  ASSERT_EQ(m.problems.size(), 4u);
+  EXPECT_NE(m.problems[0].message.find("used twice"), std::string::npos);
+  for (int k = 1; k < 4; ++k) EXPECT_NE(m.problems[k].message.find("not a plain name"), std::string::npos) << k;
+  for (const auto& c : m.clips) EXPECT_TRUE(std::filesystem::path(c.path).is_absolute()) << c.path;
+}
+
+TEST(VideoScoring, LatencyNeedsAWindowThatSawTheEventAndASpanNeedsTimes) {
+  // The only abnormal window starts after the event has ended: no latency.
+  const Json late = {{"id", 0}, {"status", "judged"}, {"windows", {window(10, 14, true)}}};
+  const Json verdict = {{"label", "abnormal"}, {"condition", "falling_down"}, {"person_id", 0}};
+  const ClipOutcome o = oad2d::eval::score_clip(clip("fall", 3.0, 4.0), result_with(verdict, {late}, 20));
+  EXPECT_TRUE(o.flagged);
+  EXPECT_FALSE(o.latency_s.has_value());
+  EXPECT_FALSE(o.span_offset_s.has_value()) << "a verdict without times has no span";
+  // Rates with no denominator are null, not 0.
+  const auto g = oad2d::eval::group_json(oad2d::eval::score_group("g", {&o}));
+  EXPECT_TRUE(g["specificity"].is_null());
+  EXPECT_TRUE(g["false_alarms_per_hour"].is_null());
+  EXPECT_DOUBLE_EQ(g["sensitivity"].get<double>(), 1.0);
 }
 
 }  // namespace

@@ -155,7 +155,7 @@ TEST(AnalyzeCli, AWholeShortClipIsJudged) {
     if (p["status"] == "judged") {
       ++judged;
       EXPECT_GE(p["last_s"].get<double>() - p["first_s"].get<double>(), 1.6);
-      EXPECT_LE(p["last_s"].get<double>() - p["first_s"].get<double>(), 1.8 + 1e-6);
+      EXPECT_LT(p["last_s"].get<double>() - p["first_s"].get<double>(), 2.0) << "judged below the old 2-s limit";
     }
   EXPECT_GE(judged, 1) << result.dump(2);
   EXPECT_NE(result["verdict"]["label"], "unknown");

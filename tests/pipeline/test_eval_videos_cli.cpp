@@ -88,6 +88,17 @@ TEST(EvalVideosCli, JudgesAManifestSkipsBadRowsResumesAndReRunsWhenTheOptionsCha
   const auto none = run_cli({"eval-videos", "--manifest", dir.file("m.tsv"), "--out", out, "--split", "tune"});
   ASSERT_EQ(none.exit_code, 0) << none.err;
   EXPECT_NE(none.out.find("0 clips (0 analysed"), std::string::npos) << none.out;
+  EXPECT_TRUE(fs::exists(out + "/results-tune.json")) << "a split's table has its own file";
+  EXPECT_EQ(nlohmann::json::parse(read_text(out + "/results.json"))["clips"].size(), 2u) << "the full table is kept";
+
+  // A damaged earlier result is analysed again, not trusted.
+  write_text(out + "/clips/hall/result.json", "{ not json");
+  const auto repaired = run_cli({"eval-videos", "--manifest", dir.file("m.tsv"), "--out", out, "--split", "test", "--",
+                                 "--max-frames", "40"});
+  ASSERT_EQ(repaired.exit_code, 0) << repaired.err;
+  EXPECT_NE(repaired.out.find("(1 analysed, 0 resumed)"), std::string::npos) << repaired.out;
+  for (const auto& e : fs::directory_iterator(out + "/clips"))
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
 
   const auto bad = run_cli({"eval-videos", "--manifest", dir.file("m.tsv"), "--out", dir.file("bad"), "--",
                             "--no-such-analyze-flag"});
@@ -97,6 +108,10 @@ TEST(EvalVideosCli, JudgesAManifestSkipsBadRowsResumesAndReRunsWhenTheOptionsCha
 
   const auto missing = run_cli({"eval-videos", "--manifest", dir.file("none.tsv"), "--out", dir.file("x")});
   EXPECT_EQ(missing.exit_code, 3) << missing.err;
+  write_text(dir.file("header.tsv"), "path\tlabel\ngone.avi\tnormal\n");
+  const auto unusable = run_cli({"eval-videos", "--manifest", dir.file("header.tsv"), "--out", dir.file("y")});
+  EXPECT_EQ(unusable.exit_code, 3) << unusable.err;
+  EXPECT_NE(unusable.err.find("no usable row"), std::string::npos) << unusable.err;
 }
 
 }  // namespace

@@ -118,7 +118,9 @@ struct ChildExit {
 
 // Runs argv with stdout and stderr into log_path and no other descriptor of ours; kills it
 // after timeout_s (> 0).
-ChildExit run_child(const std::vector<std::string>& argv, const std::string& log_path, double timeout_s) {
+// `executable` is run with argv (argv[0] is what the child sees as its name).
+ChildExit run_child(const std::string& executable, const std::vector<std::string>& argv, const std::string& log_path,
+                    double timeout_s) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -130,9 +132,9 @@ ChildExit run_child(const std::vector<std::string>& argv, const std::string& log
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   pid_t pid = 0;
-  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  const int rc = posix_spawn(&pid, executable.c_str(), &actions, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw Error("eval-videos: cannot start " + argv[0] + ": " + std::generic_category().message(rc));
+  if (rc != 0) throw Error("eval-videos: cannot start " + executable + ": " + std::generic_category().message(rc));
   ChildExit exit;
   const auto t0 = std::chrono::steady_clock::now();
   int status = 0;
@@ -160,8 +162,9 @@ struct ClipRun {
 
 class BenchmarkRunner {
  public:
-  BenchmarkRunner(const VideoBenchmarkOptions& o, std::string program, std::string fingerprint)
-      : o_(o), program_(std::move(program)), fingerprint_(std::move(fingerprint)) {}
+  // program: what is executed; name: the argv[0] it is given (the path users know).
+  BenchmarkRunner(const VideoBenchmarkOptions& o, std::string program, std::string name, std::string fingerprint)
+      : o_(o), program_(std::move(program)), name_(std::move(name)), fingerprint_(std::move(fingerprint)) {}
 
   std::vector<ClipOutcome> run(const std::vector<const VideoClip*>& clips) {
     outcomes_.resize(clips.size());
@@ -244,11 +247,11 @@ class BenchmarkRunner {
     const std::string log = dir.string() + ".log";
     std::error_code ec;
     fs::remove_all(partial, ec);
-    std::vector<std::string> argv = {program_, "-q", "--threads", std::to_string(std::max(1, o_.threads_per_job)),
+    std::vector<std::string> argv = {name_, "-q", "--threads", std::to_string(std::max(1, o_.threads_per_job)),
                                      "analyze", clip.path, "--out", partial.string()};
     if (!o_.reports) argv.push_back("--no-report");
     argv.insert(argv.end(), o_.analyze_args.begin(), o_.analyze_args.end());
-    const ChildExit exit = run_child(argv, log, o_.clip_timeout_s);
+    const ChildExit exit = run_child(program_, argv, log, o_.clip_timeout_s);
     ++analysed_;
     if (exit.code == 2 && !exit.signal && !exit.timed_out) {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -284,7 +287,7 @@ class BenchmarkRunner {
   }
 
   const VideoBenchmarkOptions& o_;
-  std::string program_, fingerprint_;
+  std::string program_, name_, fingerprint_;
   std::vector<ClipOutcome> outcomes_;
   std::atomic<int> analysed_{0}, resumed_{0};
   std::atomic<bool> stop_{false};
@@ -360,7 +363,7 @@ VideoBenchmarkResult run_video_benchmark(const VideoBenchmarkOptions& o) {
   const std::string program = o.program.empty() ? self_program() : o.program;
   const std::string spawned = o.program.empty() ? std::string("/proc/self/exe") : o.program;
   fs::create_directories(fs::path(o.out_dir) / "clips");
-  BenchmarkRunner runner(o, spawned, o.rescore ? std::string() : run_fingerprint(o, program));
+  BenchmarkRunner runner(o, spawned, program, o.rescore ? std::string() : run_fingerprint(o, program));
   r.outcomes = runner.run(clips);
   r.analysed = runner.analysed();
   r.resumed = runner.resumed();

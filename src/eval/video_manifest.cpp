@@ -173,7 +173,8 @@ VideoManifest read_video_manifest(const std::string& manifest_path, const std::s
   VideoManifest m;
   m.path = manifest_path;
   // Absolute, so that a clip path never reads as an option of the analyze it is given to.
-  const fs::path root = fs::absolute(clips_dir.empty() ? fs::path(manifest_path).parent_path() : fs::path(clips_dir));
+  fs::path root = clips_dir.empty() ? fs::path(manifest_path).parent_path() : fs::path(clips_dir);
+  root = fs::absolute(root.empty() ? fs::path(".") : root);
   std::optional<Header> header;
   std::vector<std::pair<VideoClip, bool>> parsed;
   std::string line;

@@ -106,6 +106,12 @@ TEST(EvalVideosCli, JudgesAManifestSkipsBadRowsResumesAndReRunsWhenTheOptionsCha
   EXPECT_NE(bad.err.find("analyze rejected its options"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(dir.file("bad") + "/results.json"));
 
+  // A manifest named without a folder: its clips are relative to the working directory.
+  const auto bare = run_command({"/bin/sh", "-c", "cd '" + dir.path() + "' && exec '" + cli_path() +
+                                                       "' eval-videos --manifest m.tsv --out bare --rescore"});
+  EXPECT_EQ(bare.exit_code, 0) << bare.err;
+  EXPECT_NE(bare.out.find("2 manifest rows left out"), std::string::npos) << bare.out;
+
   const auto missing = run_cli({"eval-videos", "--manifest", dir.file("none.tsv"), "--out", dir.file("x")});
   EXPECT_EQ(missing.exit_code, 3) << missing.err;
   write_text(dir.file("header.tsv"), "path\tlabel\ngone.avi\tnormal\n");

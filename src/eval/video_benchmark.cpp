@@ -86,6 +86,11 @@ std::string run_fingerprint(const VideoBenchmarkOptions& o, const std::string& p
   std::vector<std::string> model_folders;
   for (const char* name : {"vqvae", "m2t", "detector-text", "detector-visual", "trajectory", "mediapipe"})
     model_folders.push_back(model_dir(name));
+  // A model folder given to analyze counts by its files too, not only by its name.
+  for (std::size_t i = 0; i + 1 < o.analyze_args.size(); ++i)
+    if (o.analyze_args[i] == "--trajectory-model") model_folders.push_back(o.analyze_args[i + 1]);
+  for (const auto& a : o.analyze_args)
+    if (a.rfind("--trajectory-model=", 0) == 0) model_folders.push_back(a.substr(std::strlen("--trajectory-model=")));
   Sha256 h;
   h.update(std::string(OAD2D_VERSION) + "\n" + sha256_file(program) + "\n" + sha256_folders(model_folders) + "\n");
   h.update(o.reports ? "reports\n" : "no-reports\n");
@@ -296,6 +301,21 @@ class BenchmarkRunner {
   std::mutex mutex_;
 };
 
+// <id>.partial.<pid> folders of runs whose process is gone (killed, crashed): half results.
+void remove_stale_partials(const fs::path& clips) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(clips, ec)) {
+    const std::string name = e.path().filename().string();
+    const auto at = name.rfind(".partial.");
+    if (at == std::string::npos) continue;
+    const std::string pid = name.substr(at + std::strlen(".partial."));
+    if (pid.empty() || !std::all_of(pid.begin(), pid.end(), ::isdigit)) continue;
+    if (fs::exists("/proc/" + pid)) continue;  // its run may still be going
+    spdlog::info("eval-videos: removing {}, left by an interrupted run", e.path().string());
+    fs::remove_all(e.path(), ec);
+  }
+}
+
 bool wanted(const VideoClip& c, const std::vector<std::string>& splits) {
   return splits.empty() || std::find(splits.begin(), splits.end(), c.split) != splits.end();
 }
@@ -363,6 +383,7 @@ VideoBenchmarkResult run_video_benchmark(const VideoBenchmarkOptions& o) {
   const std::string program = o.program.empty() ? self_program() : o.program;
   const std::string spawned = o.program.empty() ? std::string("/proc/self/exe") : o.program;
   fs::create_directories(fs::path(o.out_dir) / "clips");
+  remove_stale_partials(fs::path(o.out_dir) / "clips");
   BenchmarkRunner runner(o, spawned, program, o.rescore ? std::string() : run_fingerprint(o, program));
   r.outcomes = runner.run(clips);
   r.analysed = runner.analysed();

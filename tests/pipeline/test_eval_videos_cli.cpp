@@ -67,7 +67,10 @@ TEST(EvalVideosCli, JudgesAManifestSkipsBadRowsResumesAndReRunsWhenTheOptionsCha
   EXPECT_FALSE(fs::exists(out + "/clips/hall/report.html")) << "reports only with --reports";
   EXPECT_NE(read_text(out + "/results.md").find("| split=test camera=top |"), std::string::npos);
 
+  // A partial folder of a run that is gone (pid 999999999 never exists) is removed.
+  fs::create_directories(out + "/clips/hall.partial.999999999");
   const auto again = run_cli({"eval-videos", "--manifest", dir.file("m.tsv"), "--out", out});
+  EXPECT_FALSE(fs::exists(out + "/clips/hall.partial.999999999"));
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_NE(again.out.find("2 clips (0 analysed, 1 resumed)"), std::string::npos) << again.out;
   EXPECT_EQ(nlohmann::json::parse(read_text(out + "/results.json"))["clips"][0]["verdict"], hall["verdict"]);

@@ -109,6 +109,62 @@ std::string tail_of_file(const std::string& path, std::size_t max_chars = 600) {
   return last_line == std::string::npos ? s : s.substr(last_line + 1);
 }
 
+// The analyze children running now, so that a SIGINT / SIGTERM of eval-videos ends them too
+// (they would go on writing otherwise). Fixed slots of lock-free atomics: the handler may only
+// read them.
+constexpr int kMaxJobs = 64;
+std::atomic<pid_t> g_children[kMaxJobs];
+
+extern "C" void stop_children_and_die(int sig) {
+  for (auto& c : g_children)
+    if (const pid_t pid = c.load(); pid > 0) kill(pid, SIGTERM);
+  signal(sig, SIG_DFL);
+  raise(sig);
+}
+
+// Installs stop_children_and_die for SIGINT and SIGTERM while it lives.
+class ChildReaper {
+ public:
+  ChildReaper() {
+    struct sigaction sa {};
+    sa.sa_handler = stop_children_and_die;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~ChildReaper() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  ChildReaper(const ChildReaper&) = delete;
+  ChildReaper& operator=(const ChildReaper&) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+// Holds a child's pid in a free slot while it runs.
+class ChildSlot {
+ public:
+  explicit ChildSlot(pid_t pid) {
+    for (auto& c : g_children) {
+      pid_t empty = 0;
+      if (c.compare_exchange_strong(empty, pid)) {
+        slot_ = &c;
+        return;
+      }
+    }
+  }
+  ~ChildSlot() {
+    if (slot_) slot_->store(0);
+  }
+  ChildSlot(const ChildSlot&) = delete;
+  ChildSlot& operator=(const ChildSlot&) = delete;
+
+ private:
+  std::atomic<pid_t>* slot_ = nullptr;
+};
+
 // How a child ended.
 struct ChildExit {
   int code = 0;          // exit code, when it exited
@@ -140,6 +196,7 @@ ChildExit run_child(const std::string& executable, const std::vector<std::string
   const int rc = posix_spawn(&pid, executable.c_str(), &actions, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) throw Error("eval-videos: cannot start " + executable + ": " + std::generic_category().message(rc));
+  const ChildSlot slot(pid);
   ChildExit exit;
   const auto t0 = std::chrono::steady_clock::now();
   int status = 0;
@@ -369,7 +426,7 @@ std::string sha256_folders(const std::vector<std::string>& folders) {
 VideoBenchmarkResult run_video_benchmark(const VideoBenchmarkOptions& o) {
   if (o.manifest.empty()) throw UsageError("eval-videos: --manifest is required");
   if (o.out_dir.empty()) throw UsageError("eval-videos: --out is required");
-  if (o.jobs < 1) throw UsageError("eval-videos: --jobs must be ≥ 1");
+  if (o.jobs < 1 || o.jobs > kMaxJobs) throw UsageError("eval-videos: --jobs must be 1 to " + std::to_string(kMaxJobs));
   VideoBenchmarkResult r;
   r.manifest = read_video_manifest(o.manifest, o.clips_dir);
   for (const auto& p : r.manifest.problems) spdlog::warn("{}:{}: {}: {} (row skipped)", o.manifest, p.line, p.id, p.message);
@@ -385,7 +442,10 @@ VideoBenchmarkResult run_video_benchmark(const VideoBenchmarkOptions& o) {
   fs::create_directories(fs::path(o.out_dir) / "clips");
   remove_stale_partials(fs::path(o.out_dir) / "clips");
   BenchmarkRunner runner(o, spawned, program, o.rescore ? std::string() : run_fingerprint(o, program));
-  r.outcomes = runner.run(clips);
+  {
+    const ChildReaper reaper;
+    r.outcomes = runner.run(clips);
+  }
   r.analysed = runner.analysed();
   r.resumed = runner.resumed();
   r.groups = score_table(r.outcomes, r.manifest.tag_columns);

@@ -20,6 +20,8 @@
 // or crashes on (or that runs past clip_timeout_s), is reported as failed and the others go on.
 // A manifest without a usable row is an InputError. An analyze option that analyze
 // rejects (exit 2) stops the run: every clip would fail the same way.
+// A SIGINT or SIGTERM of eval-videos stops the children too, then ends eval-videos by that
+// signal; the next run resumes (a stale partial folder is removed).
 // With `rescore`, nothing is analysed: the results already in DIR are scored again (after a
 // change to the scoring or the manifest's event times), whatever program made them.
 #include <functional>

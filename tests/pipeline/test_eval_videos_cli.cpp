@@ -123,5 +123,20 @@ TEST(EvalVideosCli, JudgesAManifestSkipsBadRowsResumesAndReRunsWhenTheOptionsCha
   EXPECT_NE(unusable.err.find("no usable row"), std::string::npos) << unusable.err;
 }
 
+TEST(EvalVideosCli, ASigtermStopsTheAnalysesToo) {
+  TempDir dir;
+  const std::string vtest = vtest_video(dir.path());
+  if (vtest.empty()) GTEST_SKIP() << "vtest.avi (Debian's opencv-doc) not present";
+  write_text(dir.file("m.tsv"), "path\tlabel\n" + vtest + "\tnormal\n");  // 80 s: analyze runs a while
+  const std::string out = dir.file("out");
+  const std::string script = "'" + cli_path() + "' eval-videos --manifest '" + dir.file("m.tsv") + "' --out '" + out +
+                             "' & pid=$!; sleep 3; kill -TERM $pid; wait $pid; echo rc=$?; sleep 1; "
+                             "pgrep -f -- '[a]nalyze.*" + out + "/clips' >/dev/null && echo left || echo none";
+  const auto r = run_command({"/bin/sh", "-c", script});
+  EXPECT_NE(r.out.find("rc=143"), std::string::npos) << r.out << r.err;  // ended by SIGTERM
+  EXPECT_NE(r.out.find("none"), std::string::npos) << "an analyze child outlived eval-videos: " << r.out;
+  EXPECT_FALSE(fs::exists(out + "/results.json"));
+}
+
 }  // namespace
 }  // namespace oad2d::test

@@ -45,17 +45,19 @@ struct TrackGate {
   double min_visibility = 0.55;        // mean visibility of shoulders, elbows, wrists, hips, knees, ankles
   // Does it look like a person? The landmark model puts a whole body in metres on anything it
   // is shown, but on a bag or a desk its image landmarks are no camera view of that body.
-  // The inconsistency is the median over observed frames of the residual of the best affine
-  // camera from the world landmarks to the image landmarks, relative to the image landmarks'
-  // spread (pose_inconsistency). Tuning split (docs/benchmark.md): people 0.06–0.08 (walking,
-  // falling, seated at a desk), furniture tracks that lasted 2.5–2.7 s 0.15–0.18.
-  double max_pose_inconsistency = 0.12;
+  // The inconsistency is the 10th percentile over observed frames of the residual of the best
+  // affine camera from the world landmarks to the image landmarks, relative to the image
+  // landmarks' spread (pose_inconsistency): the track at its best. Tuning split
+  // (docs/benchmark.md): people 0.05–0.08 (walking, seated at a desk, falling on UP-Fall's high
+  // view, whose median reaches 0.13 once the body lies: so not the median), NTU furniture
+  // 0.13–0.15, and a body lying still for the whole clip 0.13 (no fall can be seen in it).
+  double max_pose_inconsistency = 0.10;
 };
 
 struct TrackQuality {
   double median_extent_px = 0;  // longer side of the landmarks' extent, median over observed frames
   double visibility = 0;        // mean visibility of shoulders..ankles over observed frames
-  double pose_inconsistency = 0;  // see TrackGate::max_pose_inconsistency
+  double pose_inconsistency = 0;  // 10th percentile over observed frames: TrackGate::max_pose_inconsistency
 };
 
 // The relative residual of the best affine camera image ≈ A · world + t of one pose (0: the

@@ -17,6 +17,14 @@ double median_of(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// The value below which a tenth of v lies.
+double tenth_percentile(std::vector<double> v) {
+  if (v.empty()) return 0;
+  const std::size_t k = v.size() / 10;
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
 }  // namespace
 
 double pose_inconsistency(const vision::PoseLandmarks& pose) {
@@ -55,7 +63,9 @@ TrackQuality track_quality(const vision::PersonTrack& track) {
   }
   TrackQuality q;
   q.median_extent_px = median_of(std::move(extents));
-  q.pose_inconsistency = median_of(std::move(inconsistency));
+  // At its best: a person is seen as a body in some frames at least (before a fall, between
+  // occlusions), however a high view renders a lying body; furniture never is.
+  q.pose_inconsistency = tenth_percentile(std::move(inconsistency));
   q.visibility = n ? vis / n : 1.0;
   return q;
 }

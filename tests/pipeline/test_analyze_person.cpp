@@ -150,6 +150,12 @@ TEST(AnalyzePerson, ATrackWhoseImageIsNoViewOfABodyIsNotJudged) {
   TrackGate lax = gate;
   lax.max_pose_inconsistency = 10;
   EXPECT_FALSE(gate_track(crumpled, {640, 480}, lax, &q).has_value());
+  // Seen as a body in its first 30 % only (a person who falls and then lies the way a high
+  // camera renders badly, UP-Fall camera 2): still a person. The track is judged at its best.
+  vision::PersonTrack partly = person.track();
+  for (std::size_t k = partly.frames.size() * 3 / 10; k < partly.frames.size(); ++k)
+    partly.frames[k] = crumpled.frames[k];
+  EXPECT_FALSE(gate_track(partly, {640, 480}, gate, &q).has_value()) << q->pose_inconsistency;
 }
 
 detect::PersonVerdict judged_person(int id, const std::string& label, const std::string& condition, double p) {

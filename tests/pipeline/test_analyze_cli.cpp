@@ -122,16 +122,24 @@ TEST(AnalyzeCli, VideoWithNobodyGivesAValidResult) {
   EXPECT_TRUE(fs::exists(out + "/report.html"));
 }
 
+// `count` frames of vtest.avi from frame 100, analysed as a 10 fps image folder: the result
+// (checked against the schema), or null when analyze failed (the test has failed then).
+nlohmann::json analyze_vtest_frames(const TempDir& tmp, const std::string& vtest, int count) {
+  const std::string frames = tmp.file("short");
+  video_to_folder(vtest, frames, 100, count);
+  const std::string out = tmp.file("out");
+  const CommandResult r = run_cli({"analyze", frames, "--out", out, "--fps", "10", "--quiet"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  if (r.exit_code != 0) return nullptr;
+  expect_valid_against_schema(out + "/result.json");
+  return read_result(out);
+}
+
 TEST(AnalyzeCli, VideoShorterThanAWindowIsReportedNotJudged) {
   TempDir tmp;
   OAD2D_REQUIRE_VTEST(vtest, tmp.path());
-  const std::string frames = tmp.file("short");
-  video_to_folder(vtest, frames, 100, 6);
-  const std::string out = tmp.file("out");
-  const CommandResult r = run_cli({"analyze", frames, "--out", out, "--fps", "10", "--quiet"});
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto result = read_result(out);
-  expect_valid_against_schema(out + "/result.json");
+  const auto result = analyze_vtest_frames(tmp, vtest, 6);
+  ASSERT_FALSE(result.is_null());
   EXPECT_EQ(result["verdict"]["label"], "unknown");
   for (const auto& p : result["people"]) EXPECT_EQ(p["status"], "not_judged");
   EXPECT_FALSE(result["message"].get<std::string>().empty());
@@ -143,13 +151,8 @@ TEST(AnalyzeCli, AWholeShortClipIsJudged) {
   // tokenizer's window: TrackGate::min_person_s).
   TempDir tmp;
   OAD2D_REQUIRE_VTEST(vtest, tmp.path());
-  const std::string frames = tmp.file("short");
-  video_to_folder(vtest, frames, 100, 19);
-  const std::string out = tmp.file("out");
-  const CommandResult r = run_cli({"analyze", frames, "--out", out, "--fps", "10", "--quiet"});
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto result = read_result(out);
-  expect_valid_against_schema(out + "/result.json");
+  const auto result = analyze_vtest_frames(tmp, vtest, 19);
+  ASSERT_FALSE(result.is_null());
   int judged = 0;
   for (const auto& p : result["people"])
     if (p["status"] == "judged") {

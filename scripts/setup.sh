@@ -18,6 +18,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev
   opencv-doc
   python3 python3-numpy python3-sklearn python3-jsonschema
+  procps  # pgrep: the eval-videos test checks that no analyze child outlives a SIGTERM
 )
 
 # npm fetches the pretrained pose models. Debian's nodejs/npm only where no node is installed

@@ -343,9 +343,14 @@ class BenchmarkRunner {
   void log_clip(const ClipOutcome& o, std::size_t total) {
     std::lock_guard<std::mutex> lock(mutex_);
     ++logged_;
-    spdlog::info("[{}/{}] {} ({}): {}{}{} — {}", logged_, total, o.clip.id, o.clip.label, o.verdict_label,
+    // The log is the progress where stderr is no terminal (CI, nohup): with an ETA from the
+    // clips so far (resumed ones cost nothing, so it errs long when many are resumed).
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double eta = elapsed / static_cast<double>(logged_) * static_cast<double>(total - logged_);
+    spdlog::info("[{}/{}] {} ({}): {}{}{} — {}, ETA {}", logged_, total, o.clip.id, o.clip.label, o.verdict_label,
                  o.verdict_condition.empty() ? "" : " " + o.verdict_condition,
-                 o.resumed ? ", resumed" : fmt::format(", {:.1f} s", o.seconds), o.correct() ? "right" : "WRONG");
+                 o.resumed ? ", resumed" : fmt::format(", {:.1f} s", o.seconds), o.correct() ? "right" : "WRONG",
+                 ProgressBar::format_duration(eta));
   }
 
   const VideoBenchmarkOptions& o_;
@@ -355,6 +360,7 @@ class BenchmarkRunner {
   std::atomic<bool> stop_{false};
   std::string usage_error_;
   std::size_t logged_ = 0;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   std::mutex mutex_;
 };
 

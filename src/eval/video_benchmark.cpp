@@ -12,12 +12,11 @@
 #include <atomic>
 #include <chrono>
 #include <cstring>
-#include <system_error>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <optional>
-#include <sstream>
+#include <system_error>
 #include <thread>
 
 #include <openssl/evp.h>
@@ -27,6 +26,7 @@
 #include "oad2d/core/error.hpp"
 #include "oad2d/core/model_dir.hpp"
 #include "oad2d/core/progress.hpp"
+#include "oad2d/core/task_pool.hpp"
 #include "oad2d/core/version.hpp"
 
 extern char** environ;
@@ -74,6 +74,8 @@ class Sha256 {
   EVP_MD_CTX* ctx_;
 };
 
+Json read_json(const fs::path& path) { return Json::parse(read_file(path.string())); }
+
 std::string self_program() {
   std::error_code ec;
   const fs::path p = fs::read_symlink("/proc/self/exe", ec);
@@ -87,10 +89,12 @@ std::string run_fingerprint(const VideoBenchmarkOptions& o, const std::string& p
   for (const char* name : {"vqvae", "m2t", "detector-text", "detector-visual", "trajectory", "mediapipe"})
     model_folders.push_back(model_dir(name));
   // A model folder given to analyze counts by its files too, not only by its name.
-  for (std::size_t i = 0; i + 1 < o.analyze_args.size(); ++i)
-    if (o.analyze_args[i] == "--trajectory-model") model_folders.push_back(o.analyze_args[i + 1]);
-  for (const auto& a : o.analyze_args)
-    if (a.rfind("--trajectory-model=", 0) == 0) model_folders.push_back(a.substr(std::strlen("--trajectory-model=")));
+  const std::string flag = "--trajectory-model";
+  for (std::size_t i = 0; i < o.analyze_args.size(); ++i) {
+    const std::string& a = o.analyze_args[i];
+    if (a == flag && i + 1 < o.analyze_args.size()) model_folders.push_back(o.analyze_args[i + 1]);
+    if (a.rfind(flag + "=", 0) == 0) model_folders.push_back(a.substr(flag.size() + 1));
+  }
   Sha256 h;
   h.update(std::string(OAD2D_VERSION) + "\n" + sha256_file(program) + "\n" + sha256_folders(model_folders) + "\n");
   h.update(o.reports ? "reports\n" : "no-reports\n");
@@ -98,11 +102,14 @@ std::string run_fingerprint(const VideoBenchmarkOptions& o, const std::string& p
   return h.hex();
 }
 
+// The last line of a log (at most max_chars of it); "" when there is no log.
 std::string tail_of_file(const std::string& path, std::size_t max_chars = 600) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string s = ss.str();
+  std::string s;
+  try {
+    s = read_file(path);
+  } catch (const InputError&) {
+    return "";
+  }
   while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
   if (s.size() > max_chars) s = "…" + s.substr(s.size() - max_chars);
   const std::size_t last_line = s.rfind('\n');
@@ -177,9 +184,8 @@ struct ChildExit {
   }
 };
 
-// Runs argv with stdout and stderr into log_path and no other descriptor of ours; kills it
-// after timeout_s (> 0).
-// `executable` is run with argv (argv[0] is what the child sees as its name).
+// Runs `executable` with argv (argv[0] is the name the child sees), stdout and stderr into
+// log_path and no other descriptor of ours; kills it after timeout_s (> 0).
 ChildExit run_child(const std::string& executable, const std::vector<std::string>& argv, const std::string& log_path,
                     double timeout_s) {
   posix_spawn_file_actions_t actions;
@@ -217,11 +223,6 @@ ChildExit run_child(const std::string& executable, const std::vector<std::string
   return exit;
 }
 
-struct ClipRun {
-  const VideoClip* clip;
-  std::string dir, key;
-};
-
 class BenchmarkRunner {
  public:
   // program: what is executed; name: the argv[0] it is given (the path users know).
@@ -231,22 +232,18 @@ class BenchmarkRunner {
   std::vector<ClipOutcome> run(const std::vector<const VideoClip*>& clips) {
     outcomes_.resize(clips.size());
     ProgressBar bar("eval-videos", static_cast<std::int64_t>(clips.size()), "clips");
-    std::atomic<std::size_t> next{0};
-    auto worker = [&] {
-      for (std::size_t i; !stop_ && (i = next++) < clips.size();) {
-        try {
-          outcomes_[i] = judge(*clips[i]);
-        } catch (const std::exception& e) {  // one clip's trouble (I/O, a strange result) is that clip's
-          outcomes_[i] = failed_clip(*clips[i], e.what());
-        }
-        bar.advance();
-        log_clip(outcomes_[i], clips.size());
+    if (!o_.progress) bar.set_output(nullptr, false);
+    TaskPool pool(std::max(1, o_.jobs));
+    pool.run(clips.size(), [&](std::size_t i, int) {
+      if (stop_) return;  // analyze rejected its options: the run ends
+      try {
+        outcomes_[i] = judge(*clips[i]);
+      } catch (const std::exception& e) {  // one clip's trouble (I/O, a strange result) is that clip's
+        outcomes_[i] = failed_clip(*clips[i], e.what());
       }
-    };
-    std::vector<std::thread> threads;
-    for (int j = 1; j < std::max(1, o_.jobs); ++j) threads.emplace_back(worker);
-    worker();
-    for (auto& t : threads) t.join();
+      bar.advance();
+      log_clip(outcomes_[i], clips.size());
+    });
     bar.finish();
     if (stop_) throw UsageError("eval-videos: analyze rejected its options: " + usage_error_);
     return std::move(outcomes_);
@@ -283,16 +280,13 @@ class BenchmarkRunner {
   // why not in `why`. A damaged earlier result is analysed again.
   std::optional<ClipOutcome> resume(const VideoClip& clip, const fs::path& dir, const std::string& key,
                                     std::string* why = nullptr) {
-    std::ifstream in(dir / "eval_key.json");
-    if (!in) {
+    if (!fs::exists(dir / "eval_key.json")) {
       if (why) *why = "no earlier result in " + dir.string();
       return std::nullopt;
     }
     try {
-      const Json k = Json::parse(in);
-      if (!key.empty() && k.value("key", "") != key) return std::nullopt;
-      std::ifstream r(dir / "result.json");
-      ClipOutcome o = score_clip(clip, Json::parse(r));
+      if (!key.empty() && read_json(dir / "eval_key.json").value("key", "") != key) return std::nullopt;
+      ClipOutcome o = score_clip(clip, read_json(dir / "result.json"));
       o.resumed = true;
       ++resumed_;
       return o;
@@ -326,8 +320,7 @@ class BenchmarkRunner {
     }
     Json result;
     try {
-      std::ifstream r(partial / "result.json");
-      result = Json::parse(r);
+      result = read_json(partial / "result.json");
     } catch (const std::exception& e) {
       fs::remove_all(partial, ec);
       return failed_clip(clip, std::string("analyze wrote no readable result.json: ") + e.what() + " (log: " + log + ")");

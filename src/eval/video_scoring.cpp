@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -15,10 +16,11 @@ namespace {
 
 using Json = nlohmann::json;
 
-double num(const Json& j, const char* key, double fallback = 0) {
+std::optional<double> number(const Json& j, const char* key) {
   const auto it = j.find(key);
-  return it != j.end() && it->is_number() ? it->get<double>() : fallback;
+  return it != j.end() && it->is_number() ? std::optional<double>(it->get<double>()) : std::nullopt;
 }
+double num(const Json& j, const char* key) { return number(j, key).value_or(0); }
 std::string str(const Json& j, const char* key) {
   const auto it = j.find(key);
   return it != j.end() && it->is_string() ? it->get<std::string>() : std::string();
@@ -66,22 +68,15 @@ void score_event(const VideoClip& clip, const Json& result, const std::vector<Sp
   if (!o.flagged) return;
   const Json scene = result.value("verdict", Json::object());
   const Json verdict = deciding_person_verdict(result, scene);
-  auto number = [](const Json& j, const char* key) -> std::optional<double> {
-    const auto it = j.find(key);
-    return it != j.end() && it->is_number() ? std::optional<double>(it->get<double>()) : std::nullopt;
-  };
-  auto first_of = [](std::optional<double> a, std::optional<double> b) { return a ? a : b; };
-  const bool has_event_span = number(verdict, "event_start_s") && number(verdict, "event_end_s");
-  o.flagged_start_s = has_event_span ? number(verdict, "event_start_s")
-                                     : first_of(number(verdict, "start_s"), number(scene, "start_s"));
-  o.flagged_end_s = has_event_span ? number(verdict, "event_end_s")
-                                   : first_of(number(verdict, "end_s"), number(scene, "end_s"));
-  if (!o.flagged_start_s || !o.flagged_end_s) {  // a verdict without times has no span to score
-    o.flagged_start_s.reset();
-    o.flagged_end_s.reset();
-    return;
+  std::optional<double> start = number(verdict, "event_start_s"), end = number(verdict, "event_end_s");
+  if (!start || !end) {  // no event span: the windows' span
+    start = number(verdict, "start_s") ? number(verdict, "start_s") : number(scene, "start_s");
+    end = number(verdict, "end_s") ? number(verdict, "end_s") : number(scene, "end_s");
   }
-  o.span_offset_s = std::max(std::abs(*o.flagged_start_s - ev_start), std::abs(*o.flagged_end_s - ev_end));
+  if (!start || !end) return;  // a verdict without times has no span to score
+  o.flagged_start_s = start;
+  o.flagged_end_s = end;
+  o.span_offset_s = std::max(std::abs(*start - ev_start), std::abs(*end - ev_end));
 }
 
 double median(std::vector<double> v) {
@@ -306,7 +301,7 @@ nlohmann::ordered_json outcome_json(const ClipOutcome& o) {
 nlohmann::ordered_json group_json(const GroupScores& g) {
   // A rate whose denominator is 0 is undefined: null, not 0.
   auto rate = [](double value, int den) { return den ? nlohmann::ordered_json(value) : nlohmann::ordered_json(nullptr); };
-  const int flagged = g.found + g.false_positive_clips;
+  const int flagged = g.flagged();
   return {{"group", g.group},
           {"clips", g.clips},
           {"positives", g.positives},
@@ -343,12 +338,12 @@ std::string cell(std::string s) {
   return s;
 }
 
-// A group row where a rate is undefined (no positive, no ordinary clip, nothing flagged): "—".
-std::string group_row_with_gaps(const GroupScores& g) {
+// A group's row; a rate or statistic with nothing to count is "—".
+std::string group_row(const GroupScores& g) {
   auto rate = [](int num, int den, double value) {
     return den ? fmt::format("{}/{} ({:.2f})", num, den, value) : std::string("—");
   };
-  const bool flagged = g.found + g.false_positive_clips > 0;
+  const bool flagged = g.flagged() > 0;
   return fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", g.group, g.clips,
                      rate(g.found, g.positives, g.sensitivity), g.positives ? std::to_string(g.found_as_fall) : "—",
                      rate(g.ordinary_normal, g.ordinary, g.specificity),
@@ -370,17 +365,7 @@ std::string benchmark_markdown(const std::vector<GroupScores>& groups, const std
   md << "| group | clips | falls found | as falling down | ordinary normal | precision | F1 | latency median / max (s) "
         "| span within 1.5 s | span median / max (s) | false alarms / h (ordinary h) | not judged | failed |\n";
   md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& g : groups) {
-    if (g.positives == 0 || g.ordinary == 0 || g.found + g.false_positive_clips == 0) {
-      md << group_row_with_gaps(g);
-      continue;
-    }
-    md << fmt::format("| {} | {} | {}/{} ({:.2f}) | {} | {}/{} ({:.2f}) | {:.2f} | {:.2f} | {:.2f} / {:.2f} | {}/{} | {:.2f} / {:.2f} "
-                      "| {:.2f} ({:.3f}) | {} | {} |\n",
-                      g.group, g.clips, g.found, g.positives, g.sensitivity, g.found_as_fall, g.ordinary_normal, g.ordinary,
-                      g.specificity, g.precision, g.f1, g.latency_median_s, g.latency_max_s, g.span_within, g.span_n,
-                      g.span_median_s, g.span_max_s, g.false_alarms_per_hour, g.ordinary_hours, g.not_judged, g.failed);
-  }
+  for (const auto& g : groups) md << group_row(g);
   if (!outcomes.empty())
     md << "\n## Clips judged wrong, not judged or failed\n\n| clip | label | status | verdict | why |\n|---|---|---|---|---|\n";
   for (const auto& o : outcomes) {

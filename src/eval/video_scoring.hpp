@@ -68,6 +68,8 @@ struct GroupScores {
   double latency_median_s = 0, latency_max_s = 0, span_median_s = 0, span_max_s = 0;
   double ordinary_hours = 0, false_alarms_per_hour = 0;
   int false_alarms = 0;
+
+  int flagged() const { return found + false_positive_clips; }  // clips judged abnormal
 };
 
 inline constexpr double kSpanToleranceS = 1.5;   // issue #14's target for a flagged span

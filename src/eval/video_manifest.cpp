@@ -117,29 +117,26 @@ VideoClip parse_row(const Header& h, const std::vector<std::string>& row, int li
   return c;
 }
 
+bool is_id_char(char ch) {
+  return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.' || ch == '+';
+}
+
 bool is_safe_id(const std::string& id) {
   // The id names the clip's folder under DIR/clips: it must stay one plain folder name.
   if (id.empty() || id[0] == '.' || id.size() > 200) return false;
   for (const char* suffix : {".partial", ".log"})
     if (id.size() >= std::strlen(suffix) && id.compare(id.size() - std::strlen(suffix), std::string::npos, suffix) == 0)
       return false;
-  return std::all_of(id.begin(), id.end(), [](char ch) {
-    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.' || ch == '+';
-  });
+  return std::all_of(id.begin(), id.end(), is_id_char);
 }
 
 // An id for an unnamed row from its path's stem: unsafe characters become '_'.
 std::string id_from_stem(std::string stem) {
   for (char& ch : stem)
-    if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.' || ch == '+')) ch = '_';
+    if (!is_id_char(ch)) ch = '_';
   if (stem.empty() || stem[0] == '.') stem.insert(0, "clip");
   return is_safe_id(stem) ? stem : "clip";
 }
-
-struct RawRow {
-  int line;
-  std::vector<std::string> cells;
-};
 
 // Every id handed out is unique: named rows keep theirs (a repeat is a problem), unnamed rows
 // get their stem, suffixed _2, _3 ... past every id already taken or named anywhere.

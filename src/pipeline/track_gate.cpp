@@ -11,16 +11,11 @@ namespace oad2d::pipeline {
 
 namespace {
 
-double median_of(std::vector<double> v) {
+// The value of v at index n / `divisor` in sorted order (2: the median, 10: the value below
+// which a tenth lies); 0 for an empty v.
+double order_statistic(std::vector<double> v, std::size_t divisor) {
   if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
-// The value below which a tenth of v lies.
-double tenth_percentile(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const std::size_t k = v.size() / 10;
+  const std::size_t k = v.size() / divisor;
   std::nth_element(v.begin(), v.begin() + k, v.end());
   return v[k];
 }
@@ -62,10 +57,10 @@ TrackQuality track_quality(const vision::PersonTrack& track) {
     }
   }
   TrackQuality q;
-  q.median_extent_px = median_of(std::move(extents));
+  q.median_extent_px = order_statistic(std::move(extents), 2);
   // At its best: a person is seen as a body in some frames at least (before a fall, between
   // occlusions), however a high view renders a lying body; furniture never is.
-  q.pose_inconsistency = tenth_percentile(std::move(inconsistency));
+  q.pose_inconsistency = order_statistic(std::move(inconsistency), 10);
   q.visibility = n ? vis / n : 1.0;
   return q;
 }

@@ -79,29 +79,21 @@ lang::DecodeOptions fixed_length(const lang::M2TModel& m, int words) {
   return o;
 }
 
-void BM_Decode_Cached(benchmark::State& state) {
+// 16-word greedy decodes of a 20-frame window by `m`, with the KV cache or re-running the
+// whole prefix every step.
+void decode_loop(benchmark::State& state, const lang::M2TModel& m, bool cached) {
   oad2d::nn::configure_torch_threads(oad2d::bench::intra_op_threads());
-  const auto& m = random_model();
   const auto codes = window_codes(20, m.config().motion_codes, 3);
   const auto o = fixed_length(m, 16);
   for (auto _ : state) {
-    auto s = m.session(codes);
+    auto s = cached ? m.session(codes) : m.uncached_session(codes);
     benchmark::DoNotOptimize(lang::greedy_decode(*s, o));
   }
   state.SetItemsProcessed(state.iterations());
 }
 
-void BM_Decode_Uncached(benchmark::State& state) {
-  oad2d::nn::configure_torch_threads(oad2d::bench::intra_op_threads());
-  const auto& m = random_model();
-  const auto codes = window_codes(20, m.config().motion_codes, 3);
-  const auto o = fixed_length(m, 16);
-  for (auto _ : state) {
-    auto s = m.uncached_session(codes);
-    benchmark::DoNotOptimize(lang::greedy_decode(*s, o));
-  }
-  state.SetItemsProcessed(state.iterations());
-}
+void BM_Decode_Cached(benchmark::State& state) { decode_loop(state, random_model(), true); }
+void BM_Decode_Uncached(benchmark::State& state) { decode_loop(state, random_model(), false); }
 
 // TM2T's own size (its published model: d_model 512, 8 heads, 4+4 layers, FFN 2048, a
 // 4200-word vocabulary, 1024 motion codes), random weights: the like-for-like comparison with
@@ -120,17 +112,9 @@ const lang::M2TModel& tm2t_size_model() {
 }
 
 void BM_DecodeTm2tSize(benchmark::State& state) {
-  oad2d::nn::configure_torch_threads(oad2d::bench::intra_op_threads());
-  const auto& m = tm2t_size_model();
-  const auto codes = window_codes(20, m.config().motion_codes, 3);
-  const auto o = fixed_length(m, 16);
   const bool cached = state.range(0) != 0;
-  for (auto _ : state) {
-    auto s = cached ? m.session(codes) : m.uncached_session(codes);
-    benchmark::DoNotOptimize(lang::greedy_decode(*s, o));
-  }
+  decode_loop(state, tm2t_size_model(), cached);
   state.SetLabel(cached ? "cached" : "uncached");
-  state.SetItemsProcessed(state.iterations());
 }
 
 struct LayerFixture {

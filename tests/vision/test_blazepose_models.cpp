@@ -3,6 +3,7 @@
 // vtest.avi (several small people). Skipped when the models or the data are absent.
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -28,6 +29,13 @@ const char* kMessi = "/usr/share/doc/opencv-doc/examples/data/messi5.jpg";
 
 cv::Mat messi() { return std::filesystem::exists(kMessi) ? cv::imread(kMessi) : cv::Mat(); }
 
+// The landmark ROI of the first detection in img; nullopt when nobody is detected.
+std::optional<ov::Roi> first_person_roi(const cv::Mat& img) {
+  const auto d = ov::PoseDetector().detect(img);
+  if (d.empty()) return std::nullopt;
+  return ov::roi_from_detection(d[0], img.cols, img.rows);
+}
+
 }  // namespace
 
 TEST(BlazePoseModels, DetectorFindsThePlayer) {
@@ -52,10 +60,9 @@ TEST(BlazePoseModels, LandmarksOnTheDetectedRoi) {
   OAD2D_REQUIRE_POSE_MODELS(0, 1);
   const cv::Mat img = messi();
   if (img.empty()) GTEST_SKIP() << "messi5.jpg (opencv-doc) not installed";
-  ov::PoseDetector det;
-  const auto d = det.detect(img);
-  ASSERT_FALSE(d.empty());
-  const ov::Roi roi = ov::roi_from_detection(d[0], img.cols, img.rows);
+  const auto found = first_person_roi(img);
+  ASSERT_TRUE(found.has_value());
+  const ov::Roi roi = *found;
   for (auto c : {ov::PoseModelComplexity::Lite, ov::PoseModelComplexity::Full}) {
     ov::PoseLandmarkModelOptions o;
     o.complexity = c;
@@ -146,10 +153,9 @@ TEST(BlazePoseModels, BatchedLandmarksEqualSingleRunsBitForBit) {
   OAD2D_REQUIRE_POSE_MODELS(0, 1);
   const cv::Mat img = messi();
   if (img.empty()) GTEST_SKIP() << "messi5.jpg (opencv-doc) not installed";
-  ov::PoseDetector det;
-  const auto d = det.detect(img);
-  ASSERT_FALSE(d.empty());
-  const ov::Roi base = ov::roi_from_detection(d[0], img.cols, img.rows);
+  const auto found = first_person_roi(img);
+  ASSERT_TRUE(found.has_value());
+  const ov::Roi base = *found;
   std::vector<ov::Roi> rois;
   for (int k = 0; k < 7; ++k) {  // 7 crops: two workers, batches of 4 and 3
     ov::Roi r = base;

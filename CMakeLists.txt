@@ -40,6 +40,10 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # OpenSSL's SHA-256 (libssl-dev, there for cpp-httplib anyway): eval-videos' clip and model checksums.
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+# libmosquitto (Debian's libmosquitto-dev): the MQTT alert sink of `oad2d watch`.
+pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
+# yaml-cpp (Debian's libyaml-cpp-dev): `oad2d watch --config cameras.yaml`.
+find_package(yaml-cpp REQUIRED)
 
 # Public headers are included as <oad2d/module/header.hpp> both in the source tree and once
 # installed. The sources live in src/<module>/ (DESIGN.md §2); the committed link
@@ -66,9 +70,11 @@ oad2d_module(language DEPS oad2d_core oad2d_motion oad2d_nn oad2d_tokens)
 oad2d_module(vision DEPS oad2d_core oad2d_skeleton oad2d_nn ${OpenCV_LIBS})
 oad2d_module(trajectory DEPS oad2d_core oad2d_skeleton oad2d_motion oad2d_nn)
 oad2d_module(detect DEPS oad2d_core oad2d_skeleton oad2d_motion oad2d_nn oad2d_language PkgConfig::HTTPLIB)
+# Alert sinks and operations endpoints of `oad2d watch`: torch-free, OpenCV-free.
+oad2d_module(alerts DEPS oad2d_core PkgConfig::HTTPLIB PkgConfig::MOSQUITTO)
 oad2d_module(lift DEPS oad2d_core oad2d_skeleton oad2d_motion oad2d_trajectory oad2d_vision)
 oad2d_module(pipeline DEPS oad2d_core oad2d_skeleton oad2d_motion oad2d_vision oad2d_lift oad2d_trajectory
-  oad2d_detect)
+  oad2d_detect oad2d_alerts yaml-cpp)
 # Offline layer: trainers, evaluations on datasets and the CLI's jobs on motion files. The
 # runtime modules above never link it (nor datasets/synth): scripts/check_deps.py.
 oad2d_module(train DEPS oad2d_core oad2d_skeleton oad2d_motion oad2d_datasets oad2d_eval

@@ -38,8 +38,9 @@ ALLOWED = {
     "vision": ["core", "skeleton", "nn"],
     "trajectory": ["core", "skeleton", "motion", "nn"],
     "detect": ["core", "skeleton", "motion", "nn", "language"],
+    "alerts": ["core"],
     "lift": ["core", "skeleton", "motion", "trajectory", "vision"],
-    "pipeline": ["core", "skeleton", "motion", "vision", "lift", "trajectory", "detect"],
+    "pipeline": ["core", "skeleton", "motion", "vision", "lift", "trajectory", "detect", "alerts"],
     "train": ["core", "skeleton", "motion", "datasets", "eval", "nn", "tokens", "language",
               "trajectory", "detect"],
 }

@@ -14,10 +14,13 @@ packages=(
   libtorch-dev libopenblas0-pthread
   libopencv-dev libopencv-contrib-dev
   libeigen3-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
-  libcpp-httplib-dev libssl-dev
+  libcpp-httplib-dev libssl-dev ca-certificates
+  libmosquitto-dev libyaml-cpp-dev  # oad2d watch: MQTT alerts, YAML camera configs
   libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev
   opencv-doc
   python3 python3-numpy python3-sklearn python3-jsonschema
+  mosquitto ffmpeg  # the watch tests start a real broker and stream a clip over UDP
+  chromium          # the watch test screenshots the status page headless
   procps  # pgrep: the eval-videos test checks that no analyze child outlives a SIGTERM
 )
 

@@ -1,0 +1,74 @@
+#include "oad2d/alerts/alert.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+
+namespace oad2d::alerts {
+
+std::string base64_encode(const std::string& bytes) {
+  static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) | (static_cast<unsigned char>(bytes[i + 1]) << 8) |
+                       static_cast<unsigned char>(bytes[i + 2]);
+    for (int s = 18; s >= 0; s -= 6) out += kAlphabet[(v >> s) & 63];
+  }
+  if (i < bytes.size()) {
+    unsigned v = static_cast<unsigned char>(bytes[i]) << 16;
+    if (i + 1 < bytes.size()) v |= static_cast<unsigned char>(bytes[i + 1]) << 8;
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? kAlphabet[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+double unix_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+std::string iso8601_utc(double unix_seconds) {
+  const double whole = std::floor(unix_seconds);
+  const std::time_t t = static_cast<std::time_t>(whole);
+  int ms = static_cast<int>(std::lround((unix_seconds - whole) * 1000.0));
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  if (ms >= 1000) ms = 999;
+  char buf[40];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
+  char out[48];
+  std::snprintf(out, sizeof out, "%s.%03dZ", buf, ms);
+  return out;
+}
+
+namespace {
+nlohmann::ordered_json number_or_null(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; }
+}  // namespace
+
+nlohmann::ordered_json alert_json(const AlertEvent& e, bool embed_snapshot) {
+  nlohmann::ordered_json j;
+  j["type"] = e.kind;
+  j["event_id"] = e.event_id;
+  j["camera"] = e.camera;
+  j["person"] = e.person_id;
+  j["condition"] = e.condition;
+  j["confidence"] = number_or_null(e.confidence);
+  j["start_s"] = e.start_s;
+  j["end_s"] = e.end_s;
+  j["start_time"] = e.start_time;
+  j["time"] = e.time;
+  j["explanation"] = e.explanation;
+  j["privacy"] = e.privacy;
+  if (!e.snapshot_file.empty()) j["snapshot_file"] = e.snapshot_file;
+  if (embed_snapshot && !e.snapshot_jpeg.empty()) j["snapshot_jpeg_base64"] = base64_encode(e.snapshot_jpeg);
+  if (!e.clip_file.empty()) j["clip_file"] = e.clip_file;
+  if (!e.close_reason.empty()) j["close_reason"] = e.close_reason;
+  if (e.kind == "alert") j["latency_s"] = number_or_null(e.latency_s);
+  return j;
+}
+
+}  // namespace oad2d::alerts

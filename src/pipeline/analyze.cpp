@@ -25,11 +25,13 @@
 #include <spdlog/spdlog.h>
 
 #include "oad2d/core/atomic_file.hpp"
+#include "oad2d/core/bounded_queue.hpp"
 #include "oad2d/core/error.hpp"
 #include "oad2d/core/progress.hpp"
 #include "oad2d/core/model_dir.hpp"
 #include "oad2d/pipeline/report_html.hpp"
 #include "oad2d/pipeline/result_json.hpp"
+#include "oad2d/pipeline/track_book.hpp"
 #include "oad2d/vision/pose_stream.hpp"
 #include "oad2d/vision/video_io.hpp"
 
@@ -40,59 +42,6 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-// A single-producer single-consumer queue that blocks both ways; close() ends it, fail() hands
-// the producer's exception to the consumer.
-template <class T>
-class BoundedQueue {
- public:
-  explicit BoundedQueue(std::size_t capacity) : capacity_(capacity) {}
-  bool push(T value) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    not_full_.wait(lock, [&] { return items_.size() < capacity_ || cancelled_; });
-    if (cancelled_) return false;
-    items_.push_back(std::move(value));
-    not_empty_.notify_one();
-    return true;
-  }
-  // False at the end; rethrows the producer's failure.
-  bool pop(T& out) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    not_empty_.wait(lock, [&] { return !items_.empty() || closed_; });
-    if (items_.empty()) {
-      if (error_) std::rethrow_exception(error_);
-      return false;
-    }
-    out = std::move(items_.front());
-    items_.pop_front();
-    not_full_.notify_one();
-    return true;
-  }
-  void close() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    closed_ = true;
-    not_empty_.notify_all();
-  }
-  void fail(std::exception_ptr e) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    error_ = e;
-    closed_ = true;
-    not_empty_.notify_all();
-  }
-  void cancel() {  // the consumer gives up: unblock the producer
-    std::lock_guard<std::mutex> lock(mutex_);
-    cancelled_ = true;
-    not_full_.notify_all();
-  }
-
- private:
-  std::size_t capacity_;
-  std::deque<T> items_;
-  std::mutex mutex_;
-  std::condition_variable not_full_, not_empty_;
-  bool closed_ = false, cancelled_ = false;
-  std::exception_ptr error_;
-};
 
 // Judges closed tracks one after the other on its own thread.
 class BackEndWorker {
@@ -211,48 +160,21 @@ class Decoder {
   std::thread thread_;
 };
 
-// The front end's bookkeeping of open tracks: a PersonBuffer per tracker id, handed to the back
-// end when the track has been lost for `close_after_s`.
+// The front end's open tracks (TrackBook), each handed to the back end when it closes.
 class OpenTracks {
  public:
-  OpenTracks(BackEndWorker& worker, const AnalyzeOptions& options) : worker_(worker), options_(options) {}
-
+  OpenTracks(BackEndWorker& worker, const AnalyzeOptions& options)
+      : worker_(worker), book_(options.close_after_s, options.thumbnails) {}
   void add(const vision::PoseFrameResult& r, const vision::Frame& frame) {
-    for (const auto& person : r.people) {
-      auto it = open_.find(person.id);
-      if (it == open_.end()) {
-        // A tracker id seen again after its track was judged is a new person for us (it left
-        // and came back, or the tracker reused the id): a fresh buffer with a fresh result id.
-        it = open_.emplace(person.id, std::make_unique<PersonBuffer>(next_result_id_++, options_.thumbnails)).first;
-      }
-      it->second->push(person, frame, r.flow, r.frame_index, r.time_s);
-      if (person.observed || !last_seen_.count(person.id)) last_seen_[person.id] = r.time_s;
-    }
-    std::vector<int> lost;
-    for (const auto& [id, t] : last_seen_)
-      if (r.time_s - t > options_.close_after_s) lost.push_back(id);
-    for (int id : lost) close(id);
+    for (auto& closed : book_.add(r, frame)) worker_.submit(std::move(closed));
   }
   void close_all() {
-    std::vector<int> remaining;
-    for (const auto& [id, buffer] : open_) remaining.push_back(id);
-    for (int id : remaining) close(id);
+    for (auto& closed : book_.close_all()) worker_.submit(std::move(closed));
   }
 
  private:
-  void close(int tracker_id) {
-    auto it = open_.find(tracker_id);
-    if (it == open_.end()) return;
-    worker_.submit(std::move(it->second));
-    open_.erase(it);
-    last_seen_.erase(tracker_id);
-  }
-
   BackEndWorker& worker_;
-  const AnalyzeOptions& options_;
-  std::map<int, std::unique_ptr<PersonBuffer>> open_;  // tracker id → buffer
-  std::map<int, double> last_seen_;                     // tracker id → time last observed
-  int next_result_id_ = 0;
+  TrackBook book_;
 };
 
 struct FrontEndRun {

@@ -14,6 +14,14 @@ namespace oad2d::pipeline {
 
 PersonBuffer::PersonBuffer(int id, ThumbnailOptions thumbnails) : options_(thumbnails) { track_.id = id; }
 
+void PersonBuffer::trim_before(double t) {
+  auto& f = track_.frames;
+  auto keep = std::find_if(f.begin(), f.end(), [t](const vision::TrackedFrame& x) { return x.time_s >= t; });
+  if (keep != f.begin()) f.erase(f.begin(), keep);
+  auto thumb = std::find_if(thumbnails_.begin(), thumbnails_.end(), [t](const ReportThumbnail& x) { return x.time_s >= t; });
+  if (thumb != thumbnails_.begin()) thumbnails_.erase(thumbnails_.begin(), thumb);
+}
+
 void PersonBuffer::push(const vision::TrackedPerson& person, const vision::Frame& frame,
                         const vision::FlowField& flow, std::int64_t frame_index, double time_s) {
   track_.frames.push_back({frame_index, time_s, person});

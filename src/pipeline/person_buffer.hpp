@@ -37,6 +37,9 @@ class PersonBuffer {
   void push(const vision::TrackedPerson& person, const vision::Frame& frame, const vision::FlowField& flow,
             std::int64_t frame_index, double time_s);
 
+  // Forgets the frames before time t (watch: a person in view for days keeps a bounded tail).
+  void trim_before(double t);
+
   int id() const { return track_.id; }
   const vision::PersonTrack& track() const { return track_; }
   const std::vector<ReportThumbnail>& thumbnails() const { return thumbnails_; }

@@ -1,0 +1,180 @@
+// run_watch (watch.hpp): load the models once, start the sinks, the HTTP endpoints and the
+// cameras, wait for the end (files ended, duration, signal), then close everything in order:
+// cameras → judge → open events → clips → sinks.
+#include "oad2d/pipeline/watch.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "oad2d/core/error.hpp"
+#include "oad2d/core/model_dir.hpp"
+#include "oad2d/pipeline/watch_run.hpp"
+
+namespace oad2d::pipeline {
+namespace {
+
+using watch_detail::CameraRun;
+using watch_detail::WatchShared;
+
+std::string compact_utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%SZ", &tm);
+  return buf;
+}
+
+double resident_bytes() {
+  std::ifstream statm("/proc/self/statm");
+  long pages = 0, resident = 0;
+  if (!(statm >> pages >> resident)) return 0;
+  return static_cast<double>(resident) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+}
+
+void check_options(const WatchOptions& o) {
+  if (o.cameras.empty()) throw UsageError("watch: no camera (give SOURCE... or --config)");
+  std::set<std::string> names;
+  for (const auto& c : o.cameras)
+    if (!names.insert(c.name).second) throw UsageError("watch: camera name '" + c.name + "' is used twice");
+  if (o.out_dir.empty()) throw UsageError("watch: --out is required");
+  if (!(o.judge.every_s > 0) || !(o.judge.window_s > 0) || o.judge.max_window_s < o.judge.window_s)
+    throw UsageError("watch: --judge-every and --judge-window must be > 0, and --max-window ≥ --judge-window");
+  if (!(o.events.close_normal_s > 0)) throw UsageError("watch: --close-normal must be > 0");
+  if (o.max_queue_s <= 0) throw UsageError("watch: --max-queue must be > 0");
+  if (o.analyze.close_after_s <= 0) throw UsageError("watch: --close-after must be > 0");
+}
+
+void start_sinks(WatchShared& shared) {
+  const WatchOptions& o = shared.options;
+  auto log = std::make_unique<alerts::EventLog>((std::filesystem::path(o.out_dir) / "events.jsonl").string(),
+                                                o.events_to_stdout ? stdout : nullptr);
+  shared.log = log.get();
+  shared.sinks.push_back(std::move(log));
+  if (o.webhook) shared.sinks.push_back(std::make_unique<alerts::WebhookSink>(*o.webhook));
+  if (o.mqtt) {
+    std::vector<std::string> names;
+    for (const auto& c : o.cameras) names.push_back(c.name);
+    shared.sinks.push_back(std::make_unique<alerts::MqttSink>(*o.mqtt, names));
+  }
+}
+
+// Sink totals and process figures into the metrics, just before they are read.
+void refresh_process_metrics(WatchShared& shared) {
+  for (const auto& sink : shared.sinks) {
+    const alerts::SinkStats s = sink->stats();
+    const alerts::Labels l = {{"sink", sink->name()}};
+    shared.metrics.counter("oad2d_alerts_sent_total", "Messages the sink delivered", l).set(static_cast<double>(s.sent));
+    shared.metrics.counter("oad2d_alerts_failed_total", "Messages the sink gave up on", l).set(static_cast<double>(s.failed));
+    shared.metrics.counter("oad2d_alerts_dropped_total", "Messages dropped from the sink's full queue", l)
+        .set(static_cast<double>(s.dropped));
+    shared.metrics.gauge("oad2d_alert_queue", "Messages waiting in the sink", l).set(static_cast<double>(s.queued));
+  }
+  shared.metrics.gauge("oad2d_resident_memory_bytes", "Resident memory of the process").set(resident_bytes());
+  shared.metrics.counter("oad2d_judgements_replaced_total", "Window jobs replaced by a newer one before they were judged")
+      .set(static_cast<double>(shared.judge ? shared.judge->replaced() : 0));
+}
+
+std::unique_ptr<alerts::OpsServer> start_ops(WatchShared& shared, std::vector<std::unique_ptr<CameraRun>>& cameras) {
+  if (shared.options.http_port < 0) return nullptr;
+  alerts::OpsProvider provider;
+  provider.cameras = [&cameras] {
+    std::vector<alerts::CameraView> views;
+    for (const auto& c : cameras) views.push_back(c->view());
+    return views;
+  };
+  provider.metrics_text = [&shared] {
+    refresh_process_metrics(shared);
+    return shared.metrics.prometheus_text();
+  };
+  alerts::OpsServerOptions o;
+  o.bind = shared.options.http_bind;
+  o.port = shared.options.http_port;
+  return std::make_unique<alerts::OpsServer>(o, provider);
+}
+
+// Blocks until the cameras are all files that ended, the duration passed, or `stop`.
+std::string wait_for_end(const WatchOptions& o, const std::atomic<bool>& stop,
+                         const std::vector<std::unique_ptr<CameraRun>>& cameras, double t0) {
+  for (;;) {
+    if (stop) return "signal";
+    if (o.duration_s > 0 && steady_seconds() - t0 >= o.duration_s) return "duration";
+    bool all_done = true;
+    for (const auto& c : cameras) all_done = all_done && c->finished();
+    if (all_done) return "sources ended";
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
+void write_stop_line(WatchShared& shared, const WatchSummary& s) {
+  nlohmann::ordered_json line = {{"type", "stopped"}, {"reason", s.stop_reason}, {"seconds", s.seconds},
+                                 {"alerts", s.alerts}, {"time", alerts::iso8601_utc(alerts::unix_now())}};
+  for (const auto& c : s.cameras)
+    line["cameras"][c.name] = {{"frames", c.frames}, {"dropped", c.dropped}, {"reconnects", c.reconnects},
+                               {"judgements", c.judgements}, {"alerts", c.alerts}, {"state", c.state}};
+  shared.log->write_line(line.dump());
+}
+
+}  // namespace
+
+WatchSummary run_watch(const WatchOptions& options, const std::atomic<bool>& stop,
+                       const std::function<void(int)>& on_started) {
+  check_options(options);
+  const double t0 = steady_seconds();
+  std::filesystem::create_directories(options.out_dir);
+  const detect::Detector detector = detect::Detector::load(options.analyze.detector);
+  const std::string traj_dir =
+      options.analyze.trajectory_model_dir.empty() ? model_dir("trajectory") : options.analyze.trajectory_model_dir;
+  const trajectory::TrajectoryModel trajectory_model = trajectory::TrajectoryModel::load(traj_dir);
+  BackEndParams params = options.analyze.back_end;
+  params.placement.model = &trajectory_model;
+  if (!(params.gate.min_person_s > 0)) params.gate.min_person_s = options.analyze.detector.min_window_s;
+  WatchOptions effective = options;
+  effective.analyze.back_end = params;
+
+  WatchShared shared(effective);
+  shared.run_stamp = compact_utc_now();
+  shared.wall_origin = alerts::unix_now();
+  shared.steady_origin = steady_seconds();
+  start_sinks(shared);
+  shared.judge = std::make_unique<watch_detail::JudgeWorker>(detector, params);
+  shared.clips = std::make_unique<watch_detail::ClipWorker>();
+  std::vector<std::unique_ptr<CameraRun>> cameras;
+  for (const auto& c : options.cameras) cameras.push_back(std::make_unique<CameraRun>(shared, c));
+  auto ops = start_ops(shared, cameras);
+  WatchSummary summary;
+  summary.http_port = ops ? ops->port() : -1;
+  for (auto& c : cameras) c->start();
+  spdlog::info("watch: {} camera(s){}", cameras.size(),
+               ops ? " — status on http://" + options.http_bind + ":" + std::to_string(ops->port()) + "/" : "");
+  if (on_started) on_started(summary.http_port);
+
+  summary.stop_reason = wait_for_end(options, stop, cameras, t0);
+  for (auto& c : cameras) c->request_stop();
+  for (auto& c : cameras) c->join();
+  shared.judge->finish();
+  const std::string reason = summary.stop_reason == "sources ended" ? "stream ended" : "shutdown";
+  for (auto& c : cameras) {
+    c->close_events(reason);
+    c->flush_clips();
+  }
+  shared.clips->finish();
+  for (auto& c : cameras) summary.cameras.push_back(c->summary());
+  for (const auto& c : summary.cameras) summary.alerts += c.alerts;
+  summary.seconds = steady_seconds() - t0;
+  write_stop_line(shared, summary);
+  for (auto& sink : shared.sinks) sink->flush(5.0);
+  if (ops) ops->stop();
+  return summary;
+}
+
+}  // namespace oad2d::pipeline

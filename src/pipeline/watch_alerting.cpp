@@ -1,0 +1,211 @@
+// What a camera of `watch` does with the judge's results (watch_run.hpp): person lines, event
+// rules, alerts with their snapshot, clips once their seconds after are seen, closing.
+#include <cmath>
+#include <filesystem>
+
+#include <spdlog/spdlog.h>
+
+#include "oad2d/core/atomic_file.hpp"
+#include "oad2d/pipeline/watch_run.hpp"
+
+namespace oad2d::pipeline::watch_detail {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::size_t kRecentEvents = 20;  // per camera, on the status page
+
+nlohmann::ordered_json number_or_null(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; }
+
+}  // namespace
+
+void CameraRun::on_result(const JudgeJob& job, const PersonResult& result) {
+  const double latency = steady_seconds() - job.newest_arrival_s;
+  latency_sum_->add(latency);
+  latency_count_->add(1);
+  latency_last_->set(latency);
+  std::optional<Judgement> j = judgement_of(result, job.newest_s);
+  if (result.judged()) judgements_total_->add(1);
+  std::vector<EventAction> actions;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (job.final) {
+      write_person_line(result, job);
+      actions = events_.person_closed(job.track.id, j, job.stream_ended ? "stream ended" : "person lost");
+    } else if (j) {
+      actions = events_.judged(*j);
+    }
+    apply(actions, job);
+    open_gauge_->set(events_.open_events());
+  }
+}
+
+// The person's verdict on their whole track, as analyze's result.json gives it.
+void CameraRun::write_person_line(const PersonResult& r, const JudgeJob& job) {
+  const detect::PersonVerdict& v = r.verdict;
+  nlohmann::ordered_json line = {{"type", "person"},
+                                 {"camera", config_.name},
+                                 {"person", r.id},
+                                 {"first_s", r.first_s},
+                                 {"last_s", r.last_s},
+                                 {"judged", r.judged()},
+                                 {"label", v.verdict.label},
+                                 {"condition", v.verdict.condition},
+                                 {"confidence", number_or_null(v.verdict.confidence)},
+                                 {"start_s", number_or_null(v.start_s)},
+                                 {"end_s", number_or_null(v.end_s)},
+                                 {"explanation", v.verdict.explanation},
+                                 {"stream_ended", job.stream_ended},
+                                 {"time", alerts::iso8601_utc(alerts::unix_now())}};
+  shared_.log->write_line(line.dump());
+}
+
+void CameraRun::apply(const std::vector<EventAction>& actions, const JudgeJob& job) {
+  for (const EventAction& a : actions) {
+    if (a.kind == EventAction::Kind::Open) raise_alert(a, job);
+    else publish_closed(a);
+  }
+}
+
+double CameraRun::arrival_of(double time_s, double fallback) const {
+  for (const Arrival& a : arrivals_)
+    if (a.time_s >= time_s) return a.arrival_s;
+  return fallback;
+}
+
+void CameraRun::raise_alert(const EventAction& a, const JudgeJob& job) {
+  const Judgement& j = a.judgement;
+  alerts::AlertEvent e;
+  e.kind = "alert";
+  e.event_id = config_.name + "-" + shared_.run_stamp + "-" + std::to_string(a.event_no);
+  e.camera = config_.name;
+  e.person_id = a.person;
+  e.condition = j.condition;
+  e.confidence = j.confidence;
+  e.start_s = j.event_start_s;
+  e.end_s = j.event_end_s;
+  e.start_time = alerts::iso8601_utc(shared_.wall_of_steady(arrival_of(j.event_start_s, job.newest_arrival_s)));
+  e.time = alerts::iso8601_utc(alerts::unix_now());
+  e.explanation = j.explanation;
+  e.privacy = privacy_name(shared_.options.privacy);
+  e.snapshot_jpeg = media_.snapshot(j.event_end_s);
+  e.latency_s = steady_seconds() - arrival_of(j.event_end_s, job.newest_arrival_s);
+  const fs::path dir = fs::path(shared_.options.out_dir) / "events" / e.event_id;
+  if (!e.snapshot_jpeg.empty()) {
+    try {
+      fs::create_directories(dir);
+      write_file_atomic((dir / "snapshot.jpg").string(), e.snapshot_jpeg);
+      e.snapshot_file = (dir / "snapshot.jpg").string();
+    } catch (const std::exception& ex) {
+      spdlog::error("watch {}: snapshot of {} not written: {}", config_.name, e.event_id, ex.what());
+    }
+  }
+  spdlog::warn("watch {}: ALERT person {} {} ({:.1f}–{:.1f} s): {}", config_.name, a.person, e.condition, e.start_s,
+               e.end_s, e.explanation);
+  alerts_total_->add(1);
+  shared_.publish(e);
+  remember(e);
+  PendingClip clip;
+  clip.alert = e;
+  clip.alert.snapshot_jpeg.clear();
+  clip.t0 = j.event_start_s - shared_.options.media.clip_before_s;
+  clip.t1 = std::max(j.event_end_s, job.newest_s) + shared_.options.media.clip_after_s;
+  pending_.push_back(clip);
+}
+
+void CameraRun::publish_closed(const EventAction& a) {
+  alerts::AlertEvent e;
+  e.kind = "closed";
+  e.event_id = config_.name + "-" + shared_.run_stamp + "-" + std::to_string(a.event_no);
+  e.camera = config_.name;
+  e.person_id = a.person;
+  e.condition = a.judgement.condition;
+  e.confidence = a.judgement.confidence;
+  e.start_s = a.judgement.event_start_s;
+  e.end_s = a.judgement.event_end_s;
+  e.time = alerts::iso8601_utc(alerts::unix_now());
+  e.explanation = a.judgement.explanation;
+  e.privacy = privacy_name(shared_.options.privacy);
+  e.close_reason = a.reason;
+  shared_.publish(e);
+  remember(e);
+}
+
+void CameraRun::remember(const alerts::AlertEvent& e) {
+  recent_.push_front(e);
+  recent_.front().snapshot_jpeg.clear();
+  while (recent_.size() > kRecentEvents) recent_.pop_back();
+}
+
+// Clips whose seconds after the event have been seen (or all, at the end) to the clip writer.
+void CameraRun::check_clips(bool all) {
+  std::vector<PendingClip> due;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const double newest = media_.newest_s();
+    for (auto it = pending_.begin(); it != pending_.end();) {
+      if (all || newest >= it->t1) {
+        due.push_back(*it);
+        it = pending_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+  for (PendingClip& clip : due) {
+    shared_.clips->submit([this, clip]() mutable {
+      const fs::path dir = fs::path(shared_.options.out_dir) / "events" / clip.alert.event_id;
+      fs::create_directories(dir);
+      const std::string path = (dir / "clip.avi").string();
+      if (media_.write_clip(path, clip.t0, clip.t1) == 0) return;
+      clip.alert.kind = "clip";
+      clip.alert.clip_file = path;
+      clip.alert.time = alerts::iso8601_utc(alerts::unix_now());
+      shared_.publish(clip.alert);
+      std::lock_guard<std::mutex> lock(mutex_);
+      remember(clip.alert);
+    });
+  }
+}
+
+void CameraRun::flush_clips() { check_clips(true); }
+
+void CameraRun::close_events(const std::string& reason) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const EventAction& a : events_.close_all(reason)) publish_closed(a);
+  open_gauge_->set(0);
+}
+
+alerts::CameraView CameraRun::view() const {
+  alerts::CameraView v;
+  v.name = config_.name;
+  v.source = config_.source;
+  v.state = source_.state();
+  v.last_error = source_.last_error();
+  v.frames = static_cast<std::int64_t>(frames_total_->value());
+  v.dropped = static_cast<std::int64_t>(dropped_total_->value());
+  v.last_frame_jpeg = media_.newest();
+  std::lock_guard<std::mutex> lock(mutex_);
+  v.fps = fps_;
+  v.people = people_;
+  v.open_events = events_.open_events();
+  v.last_frame_age_s = arrivals_.empty() ? -1.0 : steady_seconds() - arrivals_.back().arrival_s;
+  for (const auto& e : recent_) v.recent_events.push_back(alerts::alert_json(e, false));
+  return v;
+}
+
+WatchCameraSummary CameraRun::summary() const {
+  WatchCameraSummary s;
+  s.name = config_.name;
+  s.source = config_.source;
+  s.state = source_.state();
+  s.last_error = source_.last_error();
+  s.frames = static_cast<std::int64_t>(frames_total_->value());
+  s.dropped = static_cast<std::int64_t>(dropped_total_->value());
+  s.reconnects = source_.reconnects();
+  s.judgements = static_cast<std::int64_t>(judgements_total_->value());
+  s.alerts = static_cast<std::int64_t>(alerts_total_->value());
+  return s;
+}
+
+}  // namespace oad2d::pipeline::watch_detail

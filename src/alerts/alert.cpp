@@ -40,9 +40,9 @@ std::string iso8601_utc(double unix_seconds) {
   if (ms >= 1000) ms = 999;
   char buf[40];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
-  char out[48];
-  std::snprintf(out, sizeof out, "%s.%03dZ", buf, ms);
-  return out;
+  char millis[8];
+  std::snprintf(millis, sizeof millis, ".%03dZ", ms);
+  return std::string(buf) + millis;
 }
 
 namespace {

@@ -40,7 +40,7 @@ std::string iso8601_utc(double unix_seconds) {
   if (ms >= 1000) ms = 999;
   char buf[40];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
-  char millis[8];
+  char millis[16];
   std::snprintf(millis, sizeof millis, ".%03dZ", ms);
   return std::string(buf) + millis;
 }

@@ -331,6 +331,132 @@ TEST(WatchCli, AStreamedClipsAlertReachesWebhookAndMqttAndSurvivesReconnects) {
   EXPECT_FALSE(events_of(rig.out, "closed").empty());  // the open events were closed, not dropped
 }
 
+// An everyday clip (people walking, Debian's vtest.avi) streamed the same way and judged by the
+// embedded models raises nothing, though people are judged while in view.
+TEST(WatchCli, AnEverydayStreamedClipRaisesNothing) {
+  OAD2D_REQUIRE_STREAMING();
+  LiveRig rig;
+  OAD2D_REQUIRE_VTEST(vtest, rig.tmp.path());
+  rig.clip = cut_clip(vtest, rig.tmp.file("clip.avi"), 0, 200);
+  HookReceiver hook;
+  ASSERT_TRUE(rig.start_broker()) << rig.broker->log();
+  ASSERT_TRUE(rig.start_stream());
+  ASSERT_TRUE(rig.start_watch(hook.url(), {"--duration", "25"}));
+  ASSERT_TRUE(rig.watch.wait_exit(120)) << rig.watch_log();
+  EXPECT_EQ(rig.watch.exit_code(), 0) << rig.watch_log();
+  EXPECT_EQ(hook.posts(), 0u);
+  EXPECT_TRUE(events_of(rig.out, "alert").empty());
+  EXPECT_TRUE(rig.subscriber->on("oad2d/cam0/event").empty());
+  const auto stopped = events_of(rig.out, "stopped");
+  ASSERT_EQ(stopped.size(), 1u);
+  EXPECT_GT(stopped[0]["cameras"]["cam0"]["judgements"].get<int>(), 0) << rig.watch_log();
+}
+
+// A real fall, when OAD2D_TEST_FALL_CLIP names a clip of one (the benchmark's clips,
+// docs/benchmark.md), streamed in real time and judged by the embedded models: a falling_down
+// alert reaches the webhook and MQTT while the stream still runs.
+TEST(WatchCli, ARealStreamedFallIsAlerted) {
+  OAD2D_REQUIRE_STREAMING();
+  const char* fall = std::getenv("OAD2D_TEST_FALL_CLIP");
+  if (fall == nullptr || !fs::exists(fall)) GTEST_SKIP() << "OAD2D_TEST_FALL_CLIP not set to a fall clip";
+  LiveRig rig;
+  rig.clip = fall;
+  HookReceiver hook;
+  ASSERT_TRUE(rig.start_broker()) << rig.broker->log();
+  ASSERT_TRUE(rig.start_stream());
+  ASSERT_TRUE(rig.start_watch(hook.url(), {}));
+  ASSERT_TRUE(wait_for([&] { return !hook.of_type("alert").empty(); }, 120)) << rig.watch_log();
+  EXPECT_EQ(hook.of_type("alert").front()["condition"], "falling_down");
+  EXPECT_TRUE(rig.subscriber->wait_count("oad2d/cam0/snapshot", 1));
+  EXPECT_EQ(rig.watch.stop(SIGTERM), 0);
+}
+
+// Sends random bytes to a UDP port until destroyed: a stream of garbage.
+class GarbageSender {
+ public:
+  explicit GarbageSender(int port) {
+    thread_ = std::thread([this, port] {
+      const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+      const sockaddr_in to = loopback(port);
+      std::mt19937 rng(7);
+      char buf[1316];
+      while (!stop_) {
+        for (char& c : buf) c = static_cast<char>(rng());
+        ::sendto(fd, buf, sizeof buf, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+      ::close(fd);
+    });
+  }
+  ~GarbageSender() {
+    stop_ = true;
+    thread_.join();
+  }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+double metric(const std::string& text, const std::string& series) {
+  const auto at = text.find("\n" + series + " ");
+  return at == std::string::npos ? std::nan("") : std::atof(text.c_str() + at + series.size() + 2);
+}
+
+// Cameras that cannot be read (an unreachable URL, a stream of garbage, a port where nobody
+// sends) next to one that works; a webhook that answers 500 and a broker nobody runs. Each
+// failure is in the log and the metrics, and the working camera is read to its end and alerts.
+TEST(WatchCli, BrokenCamerasAndDeadReceiversAreReportedWhileTheOthersWork) {
+  OAD2D_REQUIRE_STREAMING();
+  TempDir tmp;
+  OAD2D_REQUIRE_VTEST(vtest, tmp.path());
+  const std::string clip = cut_clip(vtest, tmp.file("clip.avi"), 100, 60);
+  const int garbage_port = free_port(), silent_port = free_port(), dead_port = free_port(), http_port = free_port();
+  GarbageSender garbage(garbage_port);
+  FallingLlm llm;
+  HookReceiver hook(500);
+  const nlohmann::json config = {{"cameras",
+                                  {{{"name", "good"}, {"source", clip}, {"realtime", true}},
+                                   {{"name", "garbage"}, {"source", udp_source(garbage_port)}},
+                                   {{"name", "silent"}, {"source", udp_source(silent_port)}},
+                                   {{"name", "unreachable"}, {"source", "rtsp://127.0.0.1:" + std::to_string(dead_port) + "/x"}}}}};
+  write_text(tmp.file("cameras.json"), config.dump());
+  const std::string out = tmp.file("out");
+  std::vector<std::string> args = {"--config", tmp.file("cameras.json"), "--out", out, "--http-port",
+                                   std::to_string(http_port), "--webhook", hook.url(), "--webhook-retries", "1",
+                                   "--mqtt", "127.0.0.1:" + std::to_string(dead_port), "--read-timeout", "2",
+                                   "--reconnect-max", "1", "--max-queue", "60", "--quiet-events"};
+  const auto flags = llm.flags();
+  args.insert(args.end(), flags.begin(), flags.end());
+  ChildProcess watch(watch_argv(args), tmp.file("watch.log"));
+  std::string text;
+  int status = 0;
+  ASSERT_TRUE(wait_for([&] {
+    text = http_get(http_port, "/metrics", &status);
+    return metric(text, "oad2d_alerts_failed_total{sink=\"webhook\"}") >= 1 &&
+           metric(text, "oad2d_stream_errors_total{camera=\"unreachable\"}") >= 1 &&
+           metric(text, "oad2d_stream_errors_total{camera=\"garbage\"}") >= 1 &&
+           metric(text, "oad2d_stream_errors_total{camera=\"silent\"}") >= 1 &&
+           metric(text, "oad2d_alert_queue{sink=\"mqtt\"}") >= 1;
+  }, 120)) << text << slurp(tmp.file("watch.log"));
+  http_get(http_port, "/health", &status);
+  EXPECT_EQ(status, 503);  // cameras are down
+  ASSERT_TRUE(wait_for([&] { return camera_was(out, "good", "ended"); }, 120)) << slurp(tmp.file("watch.log"));
+  EXPECT_EQ(watch.stop(SIGTERM), 0) << slurp(tmp.file("watch.log"));
+  for (const std::string cam : {"garbage", "silent", "unreachable"}) {
+    EXPECT_TRUE(camera_was(out, cam, "reconnecting")) << cam;
+    EXPECT_FALSE(camera_was(out, cam, "online")) << cam;
+  }
+  const auto stopped = events_of(out, "stopped");
+  ASSERT_EQ(stopped.size(), 1u);
+  EXPECT_EQ(stopped[0]["cameras"]["good"]["frames"], 60);
+  EXPECT_GE(stopped[0]["cameras"]["good"]["alerts"].get<int>(), 1);
+  EXPECT_GE(hook.posts(), 2u);  // tried, and retried once
+  const std::string log = slurp(tmp.file("watch.log"));
+  EXPECT_NE(log.find("500"), std::string::npos) << log;
+  EXPECT_NE(log.find(std::to_string(dead_port)), std::string::npos) << log;
+}
+
 TEST(WatchCli, BadArgumentsAreUsageErrors) {
   EXPECT_EQ(run_cli({"watch", "--out", "/tmp/x-none"}).exit_code, 2);  // no camera
   EXPECT_EQ(run_cli({"watch", "a.mp4", "--out", "/tmp/x-none", "--privacy", "blur"}).exit_code, 2);

@@ -7,7 +7,7 @@ namespaces, classes, structs and enums) starts at zero; its length is counted fr
 to the matching `}`. Lambdas and nested blocks count towards the enclosing function. Strings,
 character literals and comments are skipped when counting braces.
 
-  scripts/check_function_length.py [ROOT] [--limit N] [--modules pipeline,lift,detect]
+  scripts/check_function_length.py [ROOT] [--limit N] [--modules pipeline,lift,detect,alerts]
 """
 import argparse
 import pathlib
@@ -80,7 +80,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument('root', nargs='?', default=str(pathlib.Path(__file__).resolve().parent.parent))
     ap.add_argument('--limit', type=int, default=80)
-    ap.add_argument('--modules', default='pipeline,lift,detect')
+    ap.add_argument('--modules', default='pipeline,lift,detect,alerts')
     args = ap.parse_args()
     root = pathlib.Path(args.root)
     too_long = []

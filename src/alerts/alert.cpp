@@ -67,7 +67,10 @@ nlohmann::ordered_json alert_json(const AlertEvent& e, bool embed_snapshot) {
   if (embed_snapshot && !e.snapshot_jpeg.empty()) j["snapshot_jpeg_base64"] = base64_encode(e.snapshot_jpeg);
   if (!e.clip_file.empty()) j["clip_file"] = e.clip_file;
   if (!e.close_reason.empty()) j["close_reason"] = e.close_reason;
-  if (e.kind == "alert") j["latency_s"] = number_or_null(e.latency_s);
+  if (e.kind == "alert") {
+    j["latency_s"] = number_or_null(e.latency_s);
+    j["decided_at_s"] = number_or_null(e.decided_at_s);
+  }
   return j;
 }
 

@@ -34,7 +34,11 @@ struct AlertEvent {
   std::string clip_file;       // "clip": path of the clip (.avi, MJPEG)
   std::string privacy;         // "full" | "skeleton": what the snapshot and clip show
   std::string close_reason;    // "closed": "normal again" | "person lost" | "stream ended" | "shutdown"
-  double latency_s = std::numeric_limits<double>::quiet_NaN();  // "alert": frame arrival → alert, wall seconds
+  // "alert": wall seconds from the arrival of the frame at end_s to the alert (the delay a
+  // person on the floor waits for it), and the stream time of the newest frame the deciding
+  // verdict read (decided_at_s − end_s: how much motion after the event it needed).
+  double latency_s = std::numeric_limits<double>::quiet_NaN();
+  double decided_at_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 // The event as JSON. With embed_snapshot the JPEG goes in as base64 ("snapshot_jpeg_base64"),

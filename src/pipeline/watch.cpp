@@ -17,6 +17,7 @@
 
 #include "oad2d/core/error.hpp"
 #include "oad2d/core/model_dir.hpp"
+#include "oad2d/core/runtime.hpp"
 #include "oad2d/pipeline/watch_run.hpp"
 
 namespace oad2d::pipeline {
@@ -120,7 +121,9 @@ void write_stop_line(WatchShared& shared, const WatchSummary& s) {
                                  {"alerts", s.alerts}, {"time", alerts::iso8601_utc(alerts::unix_now())}};
   for (const auto& c : s.cameras)
     line["cameras"][c.name] = {{"frames", c.frames}, {"dropped", c.dropped}, {"reconnects", c.reconnects},
-                               {"judgements", c.judgements}, {"alerts", c.alerts}, {"state", c.state}};
+                               {"judgements", c.judgements}, {"alerts", c.alerts}, {"state", c.state},
+                               {"verdict_latency_mean_s", c.verdict_latency_mean_s},
+                               {"verdict_latency_max_s", c.verdict_latency_max_s}};
   shared.log->write_line(line.dump());
 }
 
@@ -140,6 +143,10 @@ WatchSummary run_watch(const WatchOptions& options, const std::atomic<bool>& sto
   if (!(params.gate.min_person_s > 0)) params.gate.min_person_s = options.analyze.detector.min_window_s;
   WatchOptions effective = options;
   effective.analyze.back_end = params;
+  // The cameras run side by side: each front end gets its share of the cores (and so holds
+  // fewer copies of the pose networks, one per worker) unless --threads says otherwise.
+  if (effective.analyze.pose.threads <= 0)
+    effective.analyze.pose.threads = std::max(1, hardware_threads() / static_cast<int>(options.cameras.size()));
 
   WatchShared shared(effective);
   shared.run_stamp = compact_utc_now();

@@ -54,7 +54,8 @@ struct WatchOptions {
 
 struct WatchCameraSummary {
   std::string name, source, state, last_error;
-  std::int64_t frames = 0, dropped = 0, reconnects = 0, judgements = 0, alerts = 0, people = 0;
+  std::int64_t frames = 0, dropped = 0, reconnects = 0, judgements = 0, alerts = 0;
+  double verdict_latency_mean_s = 0, verdict_latency_max_s = 0;  // newest frame's arrival → its verdict
 };
 
 struct WatchSummary {

@@ -24,6 +24,7 @@ void CameraRun::on_result(const JudgeJob& job, const PersonResult& result) {
   latency_sum_->add(latency);
   latency_count_->add(1);
   latency_last_->set(latency);
+  if (latency > latency_max_->value()) latency_max_->set(latency);
   std::optional<Judgement> j = judgement_of(result, job.newest_s);
   if (result.judged()) judgements_total_->add(1);
   std::vector<EventAction> actions;
@@ -92,6 +93,7 @@ void CameraRun::raise_alert(const EventAction& a, const JudgeJob& job) {
   e.privacy = privacy_name(shared_.options.privacy);
   e.snapshot_jpeg = media_.snapshot(j.event_end_s);
   e.latency_s = steady_seconds() - arrival_of(j.event_end_s, job.newest_arrival_s);
+  e.decided_at_s = job.newest_s;
   const fs::path dir = fs::path(shared_.options.out_dir) / "events" / e.event_id;
   if (!e.snapshot_jpeg.empty()) {
     try {
@@ -207,6 +209,8 @@ WatchCameraSummary CameraRun::summary() const {
   s.reconnects = source_.reconnects();
   s.judgements = static_cast<std::int64_t>(judgements_total_->value());
   s.alerts = static_cast<std::int64_t>(alerts_total_->value());
+  s.verdict_latency_mean_s = latency_count_->value() > 0 ? latency_sum_->value() / latency_count_->value() : 0;
+  s.verdict_latency_max_s = latency_max_->value();
   return s;
 }
 

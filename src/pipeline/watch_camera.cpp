@@ -57,6 +57,7 @@ CameraRun::CameraRun(WatchShared& shared, CameraConfig config)
   latency_sum_ = &m.counter("oad2d_verdict_latency_seconds_sum", "Frame arrival to verdict, seconds, summed", l);
   latency_count_ = &m.counter("oad2d_verdict_latency_seconds_count", "Verdicts timed", l);
   latency_last_ = &m.gauge("oad2d_verdict_latency_seconds_last", "Frame arrival to verdict of the last verdict, seconds", l);
+  latency_max_ = &m.gauge("oad2d_verdict_latency_seconds_max", "Longest frame arrival to verdict so far, seconds", l);
   online_gauge_ = &m.gauge("oad2d_camera_online", "1 while the camera delivers frames", l);
   reconnects_total_ = &m.counter("oad2d_stream_reconnects_total", "Times the stream was lost and reopened", l);
   errors_total_ = &m.counter("oad2d_stream_errors_total", "Stream failures reported (open, read, timeout)", l);

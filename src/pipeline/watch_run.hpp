@@ -149,7 +149,7 @@ class CameraRun {
   double fps_ = 0, rate_t0_ = -1;
   std::int64_t rate_frames_ = 0;
   alerts::Metric *frames_total_, *dropped_total_, *fps_gauge_, *people_gauge_, *open_gauge_, *alerts_total_,
-      *judgements_total_, *latency_sum_, *latency_count_, *latency_last_, *online_gauge_, *reconnects_total_,
+      *judgements_total_, *latency_sum_, *latency_count_, *latency_last_, *latency_max_, *online_gauge_, *reconnects_total_,
       *errors_total_;
 };
 

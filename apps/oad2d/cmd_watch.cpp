@@ -30,7 +30,8 @@ struct WatchArgs {
                            mqtt_password, http_bind = "127.0.0.1";
   bool realtime = false, no_http = false, no_discovery = false, quiet_events = false;
   int http_port = 8787;
-  double webhook_timeout = 5, webhook_retries = 4, duration = 0;
+  double webhook_timeout = 5, duration = 0;
+  int webhook_retries = 4;
   oad2d::pipeline::WatchOptions o;
   oad2d::cli::AnalyzeArgs pipeline;
 };
@@ -39,7 +40,7 @@ oad2d::alerts::WebhookOptions webhook_options(const WatchArgs& a) {
   oad2d::alerts::WebhookOptions w;
   w.url = a.webhook;
   w.read_timeout_s = a.webhook_timeout;
-  w.max_retries = static_cast<int>(a.webhook_retries);
+  w.max_retries = a.webhook_retries;
   w.ca_file = a.webhook_ca;
   for (const auto& h : a.webhook_headers) {
     const auto colon = h.find(':');
@@ -129,6 +130,9 @@ void add_stream_flags(CLI::App* cmd, WatchArgs& a) {
   cmd->add_option("--keep", o.judge.keep_s, "Seconds of a person's track kept (their final verdict reads these)")
       ->capture_default_str();
   cmd->add_option("--close-normal", o.events.close_normal_s, "Seconds normal (and upright) that close an event")
+      ->capture_default_str();
+  cmd->add_option("--confirm", o.events.confirmations,
+                  "Abnormal verdicts in a row that raise an alert (a fall the motion shows: at once)")
       ->capture_default_str();
   cmd->add_option("--clip-before", o.media.clip_before_s, "Seconds of clip before the event")->capture_default_str();
   cmd->add_option("--clip-after", o.media.clip_after_s, "Seconds of clip after the event")->capture_default_str();

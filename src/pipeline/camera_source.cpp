@@ -184,6 +184,8 @@ bool CameraSource::next_live(SourceFrame& out) {
       continue;
     }
     backoff_s_ = reconnect_.min_s;
+    const std::int64_t index = index_++;
+    if (reader_options_.stride > 1 && index % reader_options_.stride != 0) continue;  // --stride, as for files
     if (image.type() != CV_8UC3) {
       cv::Mat bgr;
       if (image.channels() == 1) cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
@@ -195,7 +197,7 @@ bool CameraSource::next_live(SourceFrame& out) {
     out.arrival_s = steady_seconds();
     if (clock_origin_s_ < 0) clock_origin_s_ = out.arrival_s;
     out.frame.image = image.isContinuous() ? image : image.clone();
-    out.frame.index = index_++;
+    out.frame.index = index;
     out.frame.timestamp = out.arrival_s - clock_origin_s_;
     set_state("online", "");
     return true;

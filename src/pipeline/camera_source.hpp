@@ -11,6 +11,7 @@
 //                         reported and the stream reopened after an exponential back-off
 //                         (min_s doubling up to max_s, reset by a frame), for as long as the
 //                         process runs.
+// Of the reader options, live sources take max_side and stride (target_fps is for files).
 // Live frames are stamped with the camera's own clock: seconds since its first frame, on the
 // steady clock, continuing across reconnects (stream time stamps restart with each connection).
 #include <atomic>

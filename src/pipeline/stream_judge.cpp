@@ -50,6 +50,7 @@ std::optional<Judgement> judgement_of(const PersonResult& person, double time_s)
   j.time_s = time_s;
   j.abnormal = v.verdict.label == "abnormal";
   j.lying = person_is_lying(person);
+  j.seen_in_motion = v.verdict.raised_by_motion;
   j.condition = v.verdict.condition;
   j.confidence = v.verdict.confidence;
   j.explanation = v.verdict.explanation;

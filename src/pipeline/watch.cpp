@@ -51,6 +51,7 @@ void check_options(const WatchOptions& o) {
   if (!(o.judge.every_s > 0) || !(o.judge.window_s > 0) || o.judge.max_window_s < o.judge.window_s)
     throw UsageError("watch: --judge-every and --judge-window must be > 0, and --max-window ≥ --judge-window");
   if (!(o.events.close_normal_s > 0)) throw UsageError("watch: --close-normal must be > 0");
+  if (o.events.confirmations < 1) throw UsageError("watch: --confirm must be ≥ 1");
   if (o.max_queue_s <= 0) throw UsageError("watch: --max-queue must be > 0");
   if (o.analyze.close_after_s <= 0) throw UsageError("watch: --close-after must be > 0");
 }

@@ -31,7 +31,12 @@ EventAction WatchEvents::close(int person, const std::string& reason) {
 std::vector<EventAction> WatchEvents::judged(const Judgement& j) {
   auto it = open_.find(j.person);
   if (it == open_.end()) {
-    if (j.abnormal) return {open(j)};
+    int& streak = streak_[j.person];
+    streak = j.abnormal ? streak + 1 : 0;
+    if (j.abnormal && (j.seen_in_motion || streak >= params_.confirmations)) {
+      streak_.erase(j.person);
+      return {open(j)};
+    }
     return {};
   }
   OpenEvent& e = it->second;
@@ -46,8 +51,11 @@ std::vector<EventAction> WatchEvents::judged(const Judgement& j) {
 
 std::vector<EventAction> WatchEvents::person_closed(int person, const std::optional<Judgement>& final_judgement,
                                                     const std::string& reason) {
+  // The verdict on the whole track counts as one more judgement in a row: a fall seen only at
+  // the end still opens (and at once closes) an event, a lone misreading still does not.
   std::vector<EventAction> out;
-  if (!open_.count(person) && final_judgement && final_judgement->abnormal) out.push_back(open(*final_judgement));
+  if (!open_.count(person) && final_judgement) out = judged(*final_judgement);
+  streak_.erase(person);
   if (open_.count(person)) out.push_back(close(person, reason));
   return out;
 }

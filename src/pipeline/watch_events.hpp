@@ -4,7 +4,9 @@
 // tested on hand-made judgement sequences.
 //
 // Rules (times are the camera's stream seconds):
-//   - a person with no open event judged abnormal → the event opens, and is raised (once);
+//   - a person with no open event judged abnormal `confirmations` times in a row → the event
+//     opens, and is raised (once); a fall the motion itself shows (the pelvis drops to the
+//     floor: Judgement::seen_in_motion) opens it at once;
 //   - further abnormal judgements keep it open; so does a person lying (body far from upright:
 //     someone still on the floor after a fall never closes their event by lying quietly);
 //   - a person judged normal and not lying for close_normal_s since the last abnormal or lying
@@ -26,6 +28,10 @@ struct EventParams {
   // turning while coughing, say) does not close and re-raise the event. A care-home default,
   // not tuned on any clip.
   double close_normal_s = 10.0;
+  // Abnormal judgements in a row that open an event whose only ground is the words (the
+  // describer's sentence for a window). The in-view windows overlap by all but a second, so a
+  // sentence that is right repeats, and a one-off misreading does not.
+  int confirmations = 1;
 };
 
 struct Judgement {
@@ -33,6 +39,7 @@ struct Judgement {
   double time_s = 0;         // end of the judged window (the newest frame in it)
   bool abnormal = false;
   bool lying = false;        // the newest second of motion is far from upright (person_is_lying)
+  bool seen_in_motion = false;  // a fall the motion shows by itself (Verdict::raised_by_motion)
   std::string condition;     // when abnormal
   double confidence = 0;
   double event_start_s = 0, event_end_s = 0;  // the abnormal span (fall moment when there is one)
@@ -74,6 +81,7 @@ class WatchEvents {
 
   EventParams params_;
   std::map<int, OpenEvent> open_;  // person → their open event
+  std::map<int, int> streak_;      // person → abnormal judgements in a row, no event open
   int next_event_no_ = 1;
 };
 

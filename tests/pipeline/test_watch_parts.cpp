@@ -57,6 +57,27 @@ TEST(WatchEvents, AnEventIsRaisedOnceAndClosesAfterBeingNormalForAWhile) {
   EXPECT_EQ(a[0].event_no, 2);
 }
 
+TEST(WatchEvents, WordsAloneNeedConfirmationsAFallSeenInTheMotionDoesNot) {
+  EventParams p;
+  p.confirmations = 3;
+  WatchEvents ev(p);
+  EXPECT_TRUE(ev.judged(judgement(0, 1, true)).empty());
+  EXPECT_TRUE(ev.judged(judgement(0, 2, true)).empty());
+  EXPECT_TRUE(ev.judged(judgement(0, 3, false)).empty());  // the streak is broken
+  EXPECT_TRUE(ev.judged(judgement(0, 4, true)).empty());
+  EXPECT_TRUE(ev.judged(judgement(0, 5, true)).empty());
+  EXPECT_EQ(ev.judged(judgement(0, 6, true)).size(), 1u);  // the third in a row
+  Judgement fall = judgement(1, 6, true);
+  fall.seen_in_motion = true;
+  EXPECT_EQ(ev.judged(fall).size(), 1u);  // at once
+  // A final verdict counts as one more in the streak.
+  ev.judged(judgement(2, 7, true));
+  EXPECT_TRUE(ev.person_closed(2, judgement(2, 8, true)).empty());
+  ev.judged(judgement(3, 7, true));
+  ev.judged(judgement(3, 8, true));
+  EXPECT_EQ(ev.person_closed(3, judgement(3, 9, true)).size(), 2u);  // opened and closed
+}
+
 TEST(WatchEvents, APersonLyingStillStaysInTheOpenEvent) {
   WatchEvents ev({10.0});
   ev.judged(judgement(0, 5, true));

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Screenshot of an HTML page (e.g. an analyze report.html) with headless Chromium, to look at
-# what people will see. Chromium is not a build or test dependency (apt-get install chromium).
+# what people will see. scripts/setup.sh installs Chromium (the watch status-page test uses it).
 #   scripts/screenshot.sh PAGE.html OUT.png [WIDTHxHEIGHT]     default 1200x2000
 set -euo pipefail
 page="$1"; out="$2"; size="${3:-1200x2000}"

@@ -28,7 +28,7 @@ struct WatchArgs {
   std::vector<std::string> sources, webhook_headers;
   std::string config, out, privacy = "full", webhook, webhook_ca, mqtt, mqtt_prefix = "oad2d", mqtt_user,
                            mqtt_password, http_bind = "127.0.0.1";
-  bool realtime = false, no_http = false, no_discovery = false, quiet_events = false;
+  bool realtime = false, no_http = false, no_discovery = false, quiet_events = false, log_verdicts = false;
   int http_port = 8787;
   double webhook_timeout = 5, duration = 0;
   int webhook_retries = 4;
@@ -82,6 +82,7 @@ void run_watch_command(WatchArgs& a) {
   o.out_dir = a.out;
   o.privacy = oad2d::pipeline::parse_privacy(a.privacy);
   o.events_to_stdout = !a.quiet_events;
+  o.log_verdicts = a.log_verdicts;
   o.http_port = a.no_http ? -1 : a.http_port;
   o.http_bind = a.http_bind;
   o.duration_s = a.duration;
@@ -117,6 +118,7 @@ void add_alert_flags(CLI::App* cmd, WatchArgs& a) {
   cmd->add_option("--http-bind", a.http_bind, "Address the HTTP endpoints listen on")->capture_default_str();
   cmd->add_flag("--no-http", a.no_http, "No HTTP endpoints");
   cmd->add_flag("--quiet-events", a.quiet_events, "Events to the event log only, not stdout");
+  cmd->add_flag("--log-verdicts", a.log_verdicts, "A 'verdict' line in the event log for every in-view verdict");
 }
 
 void add_stream_flags(CLI::App* cmd, WatchArgs& a) {

@@ -45,6 +45,7 @@ struct WatchOptions {
   double max_queue_s = 2.0;
   std::string out_dir;                 // events.jsonl + events/<event id>/snapshot.jpg, clip.avi
   bool events_to_stdout = true;        // the JSON lines on stdout too
+  bool log_verdicts = false;           // a "verdict" line per in-view judgement (audits, tuning)
   std::optional<alerts::WebhookOptions> webhook;
   std::optional<alerts::MqttOptions> mqtt;
   int http_port = 8787;                // /health, /metrics, status page; < 0: none; 0: any free port

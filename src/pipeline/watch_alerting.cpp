@@ -34,6 +34,7 @@ void CameraRun::on_result(const JudgeJob& job, const PersonResult& result) {
       write_person_line(result, job);
       actions = events_.person_closed(job.track.id, j, job.stream_ended ? "stream ended" : "person lost");
     } else if (j) {
+      if (shared_.options.log_verdicts) write_verdict_line(*j, job);
       actions = events_.judged(*j);
     }
     apply(actions, job);
@@ -60,6 +61,23 @@ void CameraRun::write_person_line(const PersonResult& r, const JudgeJob& job) {
                                  {"explanation", v.verdict.explanation},
                                  {"stream_ended", job.stream_ended},
                                  {"time", alerts::iso8601_utc(alerts::unix_now())}};
+  shared_.log->write_line(line.dump());
+}
+
+// One in-view judgement, as the event rules saw it (--log-verdicts).
+void CameraRun::write_verdict_line(const Judgement& j, const JudgeJob& job) {
+  nlohmann::ordered_json line = {{"type", "verdict"},
+                                 {"camera", config_.name},
+                                 {"person", j.person},
+                                 {"time_s", j.time_s},
+                                 {"window_start_s", job.track.first_s()},
+                                 {"label", j.abnormal ? "abnormal" : "normal"},
+                                 {"condition", j.condition},
+                                 {"confidence", number_or_null(j.confidence)},
+                                 {"seen_in_motion", j.seen_in_motion},
+                                 {"lying", j.lying},
+                                 {"event_start_s", j.event_start_s},
+                                 {"event_end_s", j.event_end_s}};
   shared_.log->write_line(line.dump());
 }
 

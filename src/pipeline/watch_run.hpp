@@ -126,6 +126,7 @@ class CameraRun {
   void remember(const alerts::AlertEvent& e);
   double arrival_of(double time_s, double fallback) const;
   void write_person_line(const PersonResult& r, const JudgeJob& job);
+  void write_verdict_line(const Judgement& j, const JudgeJob& job);
   void update_rate(double arrival_s);
 
   WatchShared& shared_;

@@ -284,9 +284,15 @@ TEST(WatchCli, AStreamedClipsAlertReachesWebhookAndMqttAndSurvivesReconnects) {
   HookReceiver hook;
   ASSERT_TRUE(rig.start_broker()) << rig.broker->log();
   ASSERT_TRUE(rig.start_stream());
-  ASSERT_TRUE(rig.start_watch(hook.url(), llm.flags()));
+  auto flags = llm.flags();
+  flags.push_back("--log-verdicts");
+  ASSERT_TRUE(rig.start_watch(hook.url(), flags));
 
   ASSERT_TRUE(wait_for([&] { return !hook.of_type("alert").empty(); }, 120)) << rig.watch_log();
+  const auto verdicts = events_of(rig.out, "verdict", "cam0");
+  ASSERT_FALSE(verdicts.empty());
+  EXPECT_EQ(verdicts.front()["label"], "abnormal");
+  EXPECT_LT(verdicts.front()["window_start_s"].get<double>(), verdicts.front()["time_s"].get<double>());
   const auto alert = hook.of_type("alert").front();
   EXPECT_EQ(alert["camera"], "cam0");
   EXPECT_EQ(alert["condition"], "falling_down");

@@ -94,12 +94,19 @@ void run_watch_command(WatchArgs& a) {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  // A closed stdout (watch ... | head) or a peer gone must be an error to handle, not a kill.
+  signal(SIGPIPE, SIG_IGN);
   const oad2d::pipeline::WatchSummary s = oad2d::pipeline::run_watch(o, g_stop);
   for (const auto& c : s.cameras)
     spdlog::info("watch {}: {} frames, {} skipped, {} reconnects, {} verdicts, {} alerts ({})", c.name, c.frames,
                  c.dropped, c.reconnects, c.judgements, c.alerts, c.state);
   spdlog::info("watch: stopped ({}) after {:.1f} s, {} alerts → {}/events.jsonl", s.stop_reason, s.seconds, s.alerts,
                a.out);
+  if (!s.input_errors.empty()) {
+    std::string all;
+    for (const auto& e : s.input_errors) all += (all.empty() ? "" : "; ") + e;
+    throw oad2d::InputError(all);
+  }
 }
 
 void add_alert_flags(CLI::App* cmd, WatchArgs& a) {

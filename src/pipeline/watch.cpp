@@ -177,7 +177,10 @@ WatchSummary run_watch(const WatchOptions& options, const std::atomic<bool>& sto
   }
   shared.clips->finish();
   for (auto& c : cameras) summary.cameras.push_back(c->summary());
-  for (const auto& c : summary.cameras) summary.alerts += c.alerts;
+  for (const auto& c : summary.cameras) {
+    summary.alerts += c.alerts;
+    if (c.frames == 0 && !c.last_error.empty() && is_file_source(c.source)) summary.input_errors.push_back(c.last_error);
+  }
   summary.seconds = steady_seconds() - t0;
   write_stop_line(shared, summary);
   for (auto& sink : shared.sinks) sink->flush(5.0);

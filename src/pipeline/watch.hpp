@@ -65,6 +65,9 @@ struct WatchSummary {
   double seconds = 0;
   int http_port = -1;                  // the bound port (−1: none)
   std::string stop_reason;             // "sources ended" | "duration" | "signal"
+  // Files that could not be read at all (no frame), with the reason: the CLI exits 3 on them,
+  // after the other cameras ran and everything was written.
+  std::vector<std::string> input_errors;
 };
 
 // Runs until every camera is a file that ended, duration_s passed, or `stop` turns true (the

@@ -60,6 +60,7 @@ CameraRun::CameraRun(WatchShared& shared, CameraConfig config)
   latency_max_ = &m.gauge("oad2d_verdict_latency_seconds_max", "Longest frame arrival to verdict so far, seconds", l);
   online_gauge_ = &m.gauge("oad2d_camera_online", "1 while the camera delivers frames", l);
   reconnects_total_ = &m.counter("oad2d_stream_reconnects_total", "Times the stream was lost and reopened", l);
+  frame_errors_total_ = &m.counter("oad2d_frame_errors_total", "Frames skipped because processing them failed", l);
   errors_total_ = &m.counter("oad2d_stream_errors_total", "Stream failures reported (open, read, timeout)", l);
   stream_ = std::make_unique<vision::PoseStream>(shared_.options.analyze.pose);
   flow_ = std::make_unique<vision::FlowAhead>(shared_.options.analyze.pose);
@@ -99,17 +100,22 @@ void CameraRun::read_loop() {
   frames_.close();
 }
 
+// A frame that fails (a decoder or model error on odd input) is reported and skipped: one bad
+// frame must not end the watching of a camera.
 void CameraRun::process_loop() {
   SourceFrame f;
   double newest_s = 0, arrival_s = 0;
-  try {
-    while (frames_.pop(f)) {
-      newest_s = f.frame.timestamp;
-      arrival_s = f.arrival_s;
+  std::int64_t failures = 0;
+  while (frames_.pop(f)) {
+    newest_s = f.frame.timestamp;
+    arrival_s = f.arrival_s;
+    try {
       process_frame(f);
+    } catch (const std::exception& e) {
+      frame_errors_total_->add(1);
+      if (failures++ % 100 == 0)  // the first of every hundred: the log stays readable
+        spdlog::error("watch {}: frame {} skipped: {}", config_.name, f.frame.index, e.what());
     }
-  } catch (const std::exception& e) {
-    spdlog::error("watch {}: processing stopped: {}", config_.name, e.what());
   }
   submit_closed(book_.close_all(), newest_s, arrival_s, true);
   finished_ = true;

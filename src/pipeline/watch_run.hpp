@@ -151,7 +151,7 @@ class CameraRun {
   std::int64_t rate_frames_ = 0;
   alerts::Metric *frames_total_, *dropped_total_, *fps_gauge_, *people_gauge_, *open_gauge_, *alerts_total_,
       *judgements_total_, *latency_sum_, *latency_count_, *latency_last_, *latency_max_, *online_gauge_, *reconnects_total_,
-      *errors_total_;
+      *errors_total_, *frame_errors_total_;
 };
 
 }  // namespace oad2d::pipeline::watch_detail

@@ -469,6 +469,11 @@ TEST(WatchCli, BadArgumentsAreUsageErrors) {
   EXPECT_EQ(run_cli({"watch", "a.mp4", "--out", "/tmp/x-none", "--judge-every", "0"}).exit_code, 2);
   EXPECT_EQ(run_cli({"watch", "a.mp4", "--out", "/tmp/x-none", "--webhook", "ftp://x/y"}).exit_code, 2);
   TempDir tmp;
+  write_text(tmp.file("bad.mp4"), "not a video");
+  const CommandResult bad = run_cli({"watch", tmp.file("bad.mp4"), "--out", tmp.file("b"), "--no-http", "--quiet"});
+  EXPECT_EQ(bad.exit_code, 3) << bad.err;
+  EXPECT_NE(bad.err.find("bad.mp4"), std::string::npos) << bad.err;
+  EXPECT_FALSE(alerts::read_event_log(tmp.file("b/events.jsonl")).empty());  // the log says it too
   write_text(tmp.file("c.json"), "{\"cameras\": 3}");
   const CommandResult r = run_cli({"watch", "--config", tmp.file("c.json"), "--out", tmp.file("o")});
   EXPECT_EQ(r.exit_code, 3);

@@ -16,6 +16,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "oad2d/core/text_encoding.hpp"
+
 namespace oad2d::alerts {
 
 struct AlertEvent {
@@ -45,8 +47,7 @@ struct AlertEvent {
 // which the webhook posts; the event log keeps the file path only.
 nlohmann::ordered_json alert_json(const AlertEvent& event, bool embed_snapshot);
 
-// RFC 4648 base64 (with padding).
-std::string base64_encode(const std::string& bytes);
+using oad2d::base64_encode;  // core/text_encoding.hpp
 
 // ISO-8601 UTC with milliseconds ("2026-12-25T09:12:03.250Z") of a system_clock time in seconds.
 std::string iso8601_utc(double unix_seconds);

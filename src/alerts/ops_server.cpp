@@ -171,22 +171,6 @@ nlohmann::json all_events(const std::vector<CameraView>& cameras) {
 
 }  // namespace
 
-std::string html_escape(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 std::string render_status_page(const std::vector<CameraView>& cameras, int refresh_s) {
   std::ostringstream h;
   int healthy = 0;

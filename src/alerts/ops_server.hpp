@@ -29,6 +29,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "oad2d/core/text_encoding.hpp"
+
 namespace oad2d::alerts {
 
 struct CameraView {              // what the status page and /health show of one camera
@@ -71,8 +73,7 @@ class OpsServer {
   std::unique_ptr<Impl> impl_;
 };
 
-// & < > " ' as entities.
-std::string html_escape(const std::string& text);
+using oad2d::html_escape;  // core/text_encoding.hpp
 
 // The status page of the cameras (a pure function of its inputs; GET / serves it).
 std::string render_status_page(const std::vector<CameraView>& cameras, int refresh_s);

@@ -15,6 +15,7 @@
 // description can never close the script element.
 #include <string>
 
+#include "oad2d/core/text_encoding.hpp"
 #include "oad2d/detect/explain.hpp"
 #include "oad2d/pipeline/analyze.hpp"
 
@@ -25,11 +26,9 @@ std::string render_report_html(const AnalyzeResult& result);
 // render_report_html written atomically to `path`.
 void write_report_html(const std::string& path, const AnalyzeResult& result);
 
-// Standard base64 (RFC 4648, with padding) for the data: URIs.
-std::string base64_encode(const std::string& bytes);
+using oad2d::base64_encode;  // core/text_encoding.hpp
 // Video time as "M:SS.s" (the report's and the explanations' format; detect/explain.hpp).
 using detect::clock_time;
-// & < > " ' escaped for HTML text and attribute values.
-std::string html_escape(const std::string& text);
+using oad2d::html_escape;
 
 }  // namespace oad2d::pipeline

@@ -43,17 +43,6 @@ TEST(Metrics, ConcurrentAddsAreNotLost) {
   EXPECT_EQ(c.value(), 40000);
 }
 
-TEST(AlertJson, Base64MatchesRfc4648Vectors) {
-  EXPECT_EQ(base64_encode(""), "");
-  EXPECT_EQ(base64_encode("f"), "Zg==");
-  EXPECT_EQ(base64_encode("fo"), "Zm8=");
-  EXPECT_EQ(base64_encode("foo"), "Zm9v");
-  EXPECT_EQ(base64_encode("foob"), "Zm9vYg==");
-  EXPECT_EQ(base64_encode("fooba"), "Zm9vYmE=");
-  EXPECT_EQ(base64_encode("foobar"), "Zm9vYmFy");
-  EXPECT_EQ(base64_encode(std::string("\xff\x00\x10", 3)), "/wAQ");
-}
-
 TEST(AlertJson, Iso8601AndFields) {
   EXPECT_EQ(iso8601_utc(0.25), "1970-01-01T00:00:00.250Z");
   EXPECT_EQ(iso8601_utc(1798189923.5), "2026-12-25T09:12:03.500Z");

@@ -6,8 +6,6 @@
 // embedded models. Every wait is a bounded poll; no test asserts on a duration.
 #include <gtest/gtest.h>
 
-#include <httplib.h>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -53,7 +51,7 @@ std::string cut_clip(const std::string& video, const std::string& out, int first
 class HookReceiver {
  public:
   explicit HookReceiver(int status = 200) : status_(status) {
-    server_.Post("/hook", [this](const httplib::Request& req, httplib::Response& res) {
+    http_.server().Post("/hook", [this](const httplib::Request& req, httplib::Response& res) {
       {
         std::lock_guard<std::mutex> lock(mutex_);
         bodies_.push_back(req.body);
@@ -61,15 +59,9 @@ class HookReceiver {
       res.status = status_;
       res.set_content("{}", "application/json");
     });
-    port_ = server_.bind_to_any_port("127.0.0.1");
-    thread_ = std::thread([this] { server_.listen_after_bind(); });
-    wait_for([&] { return server_.is_running(); });
+    http_.start();
   }
-  ~HookReceiver() {
-    server_.stop();
-    thread_.join();
-  }
-  std::string url() const { return "http://127.0.0.1:" + std::to_string(port_) + "/hook"; }
+  std::string url() const { return http_.base() + "/hook"; }
   std::vector<nlohmann::json> of_type(const std::string& type) const {
     std::lock_guard<std::mutex> lock(mutex_);
     std::vector<nlohmann::json> out;
@@ -86,41 +78,30 @@ class HookReceiver {
 
  private:
   int status_;
-  httplib::Server server_;
-  int port_ = -1;
-  std::thread thread_;
   mutable std::mutex mutex_;
   std::vector<std::string> bodies_;
+  LoopbackHttp http_;  // last: stopped first, before the members its handler uses
 };
 
 // /v1/chat/completions that answers every prompt: abnormal, falling_down.
 class FallingLlm {
  public:
   FallingLlm() {
-    server_.Post("/v1/chat/completions", [](const httplib::Request&, httplib::Response& res) {
+    http_.server().Post("/v1/chat/completions", [](const httplib::Request&, httplib::Response& res) {
       const std::string answer =
           R"({"label": "abnormal", "condition": "falling_down", "explanation": "the stub calls everything a fall"})";
       res.set_content(nlohmann::json{{"choices", {{{"index", 0}, {"message", {{"role", "assistant"}, {"content", answer}}}}}}}
                           .dump(),
                       "application/json");
     });
-    port_ = server_.bind_to_any_port("127.0.0.1");
-    thread_ = std::thread([this] { server_.listen_after_bind(); });
-    wait_for([&] { return server_.is_running(); });
-  }
-  ~FallingLlm() {
-    server_.stop();
-    thread_.join();
+    http_.start();
   }
   std::vector<std::string> flags() const {
-    return {"--backend", "llm", "--llm-url", "http://127.0.0.1:" + std::to_string(port_), "--llm-model", "stub",
-            "--no-kinematic-check"};
+    return {"--backend", "llm", "--llm-url", http_.base(), "--llm-model", "stub", "--no-kinematic-check"};
   }
 
  private:
-  httplib::Server server_;
-  int port_ = -1;
-  std::thread thread_;
+  LoopbackHttp http_;
 };
 
 // ffmpeg sending `clip` in a loop, in real time, as MPEG-TS to udp://127.0.0.1:port.

@@ -14,6 +14,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <httplib.h>
+
 #include <atomic>
 #include <chrono>
 #include <fstream>
@@ -255,6 +257,32 @@ class ChildProcess {
  private:
   pid_t pid_ = -1;
   int exit_code_ = -1;
+};
+
+// An httplib::Server on 127.0.0.1, any free port, listening on its own thread from start()
+// until the destructor. Register the handlers on server() before start().
+class LoopbackHttp {
+ public:
+  LoopbackHttp() = default;
+  ~LoopbackHttp() {
+    server_.stop();
+    if (thread_.joinable()) thread_.join();
+  }
+  LoopbackHttp(const LoopbackHttp&) = delete;
+  LoopbackHttp& operator=(const LoopbackHttp&) = delete;
+  httplib::Server& server() { return server_; }
+  void start() {
+    port_ = server_.bind_to_any_port("127.0.0.1");
+    thread_ = std::thread([this] { server_.listen_after_bind(); });
+    wait_for([&] { return server_.is_running(); });
+  }
+  int port() const { return port_; }
+  std::string base() const { return "http://127.0.0.1:" + std::to_string(port_); }
+
+ private:
+  httplib::Server server_;
+  int port_ = -1;
+  std::thread thread_;
 };
 
 }  // namespace oad2d::test

@@ -5,6 +5,7 @@
 // page. Runs until the sources (files) end, --duration passes, or SIGINT / SIGTERM, which
 // close the open events and flush the sinks before the exit (code 0).
 #include <signal.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <memory>
@@ -22,7 +23,11 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler stores into it");
-void on_stop_signal(int) { g_stop.store(true); }
+// The first SIGINT / SIGTERM stops cleanly (events closed, sinks flushed); a second one ends the
+// process at once, for an operator who will not wait.
+void on_stop_signal(int) {
+  if (g_stop.exchange(true)) _exit(130);
+}
 
 struct WatchArgs {
   std::vector<std::string> sources, webhook_headers;
@@ -91,6 +96,7 @@ void run_watch_command(WatchArgs& a) {
 
   struct sigaction sa {};
   sa.sa_handler = on_stop_signal;
+  sa.sa_flags = SA_RESTART;  // a write interrupted by the signal resumes instead of failing
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);

@@ -49,6 +49,11 @@ nlohmann::ordered_json alert_json(const AlertEvent& event, bool embed_snapshot);
 
 using oad2d::base64_encode;  // core/text_encoding.hpp
 
+// JSON text that never throws: a camera name, file name or explanation that is not UTF-8 gets
+// U+FFFD instead of aborting the line (identical to dump() for valid text).
+std::string json_text(const nlohmann::ordered_json& j);
+std::string json_text(const nlohmann::json& j);
+
 // ISO-8601 UTC with milliseconds ("2026-12-25T09:12:03.250Z") of a system_clock time in seconds.
 std::string iso8601_utc(double unix_seconds);
 double unix_now();

@@ -49,7 +49,7 @@ void EventLog::write_line(const std::string& json_line) {
   ++stats_.sent;
 }
 
-void EventLog::publish(const AlertEvent& event) { write_line(alert_json(event, false).dump()); }
+void EventLog::publish(const AlertEvent& event) { write_line(json_text(alert_json(event, false))); }
 
 SinkStats EventLog::stats() const {
   std::lock_guard<std::mutex> lock(mutex_);

@@ -98,9 +98,6 @@ std::string describe(int rc, int saved_errno) {
   return phrase(mosquitto_strerror(rc));
 }
 
-// JSON text that never throws: a camera name or explanation that is not UTF-8 gets U+FFFD
-// instead of aborting the alert (identical to dump() for valid text).
-std::string json_text(const Json& j) { return j.dump(-1, ' ', false, Json::error_handler_t::replace); }
 
 }  // namespace
 

@@ -1,8 +1,11 @@
 // Operations HTTP endpoints and status page of `oad2d watch` (contract in ops_server.hpp).
 #include "oad2d/alerts/ops_server.hpp"
 
-#include <httplib.h>
+#include <netdb.h>
 #include <sys/socket.h>
+#include <unistd.h>
+
+#include <httplib.h>
 
 #include <algorithm>
 #include <cctype>
@@ -55,7 +58,7 @@ std::string field_text(const nlohmann::json& j, const char* key) {
   const auto it = j.find(key);
   if (it == j.end() || it->is_null()) return "";
   if (it->is_string()) return it->get<std::string>();
-  return it->dump();
+  return json_text(*it);
 }
 
 // "2026-12-25T09:12:03.250Z" → "2026-12-25 09:12:03 UTC"; anything else unchanged.
@@ -171,6 +174,25 @@ nlohmann::json all_events(const std::vector<CameraView>& cameras) {
 
 }  // namespace
 
+void check_port_free(const std::string& bind, int port) {
+  addrinfo hints{};
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = SOCK_STREAM;
+  hints.ai_flags = AI_PASSIVE;
+  addrinfo* found = nullptr;
+  const std::string where = bind + ":" + std::to_string(port);
+  if (::getaddrinfo(bind.c_str(), std::to_string(port).c_str(), &hints, &found) != 0 || found == nullptr)
+    throw InputError("ops server: cannot listen on " + where + ": unknown address");
+  const int fd = ::socket(found->ai_family, found->ai_socktype, found->ai_protocol);
+  int one = 1;
+  if (fd >= 0) ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+  const bool ok = fd >= 0 && ::bind(fd, found->ai_addr, found->ai_addrlen) == 0;
+  const int err = errno;
+  if (fd >= 0) ::close(fd);
+  ::freeaddrinfo(found);
+  if (!ok) throw InputError("ops server: cannot listen on " + where + ": " + std::strerror(err));
+}
+
 std::string render_status_page(const std::vector<CameraView>& cameras, int refresh_s) {
   std::ostringstream h;
   int healthy = 0;
@@ -237,13 +259,13 @@ void OpsServer::Impl::add_routes() {
     int status = 200;
     const auto body = health_json(cameras(), &status);
     res.status = status;
-    res.set_content(body.dump() + "\n", "application/json");
+    res.set_content(json_text(body) + "\n", "application/json");
   }));
   srv.Get("/metrics", guarded([this](const httplib::Request&, httplib::Response& res) {
     res.set_content(provider.metrics_text ? provider.metrics_text() : std::string(), "text/plain; version=0.0.4");
   }));
   srv.Get("/events", guarded([this](const httplib::Request&, httplib::Response& res) {
-    res.set_content(all_events(cameras()).dump() + "\n", "application/json");
+    res.set_content(json_text(all_events(cameras())) + "\n", "application/json");
   }));
   srv.Get(R"(/cameras/(.+)/frame\.jpg)", guarded([this](const httplib::Request& req, httplib::Response& res) {
     const std::string name = req.matches[1];  // httplib has URL-decoded the path

@@ -75,6 +75,10 @@ class OpsServer {
 
 using oad2d::html_escape;  // core/text_encoding.hpp
 
+// Throws InputError ("ops server: cannot listen on bind:port: ...") when bind:port cannot be
+// bound now: watch checks it before loading its models, so that a port in use fails at once.
+void check_port_free(const std::string& bind, int port);
+
 // The status page of the cameras (a pure function of its inputs; GET / serves it).
 std::string render_status_page(const std::vector<CameraView>& cameras, int refresh_s);
 

@@ -208,7 +208,7 @@ bool WebhookSink::Impl::sleep_unless_stopped(double seconds) {
 }
 
 void WebhookSink::Impl::deliver(const AlertEvent& event) {
-  const std::string body = alert_json(event, o.embed_snapshot).dump();
+  const std::string body = json_text(alert_json(event, o.embed_snapshot));
   Attempt a;
   int attempts = 0;
   for (int k = 0; k <= o.max_retries; ++k) {

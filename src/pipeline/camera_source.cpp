@@ -18,8 +18,8 @@ struct CameraSource::Live {
 };
 
 bool is_file_source(const std::string& source) {
-  std::error_code ec;
-  return std::filesystem::exists(source, ec);
+  std::error_code ec;  // a device node (/dev/video0) exists too, but is live
+  return std::filesystem::is_regular_file(source, ec) || std::filesystem::is_directory(source, ec);
 }
 
 double steady_seconds() {
@@ -60,7 +60,9 @@ CameraSource::~CameraSource() = default;
 void CameraSource::set_state(const std::string& state, const std::string& error) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (state == state_ && error == error_) return;
+    // Each failed reconnection attempt is reported (the back-off bounds how often): the log,
+    // the metrics and the reconnect count then agree.
+    if (state == state_ && error == error_ && state != "reconnecting") return;
     state_ = state;
     if (!error.empty()) error_ = error;
   }
@@ -113,8 +115,8 @@ bool CameraSource::next_file(SourceFrame& out) {
       set_state("ended", "");
       return false;
     }
-  } catch (const Error& e) {
-    set_state("ended", e.what());
+  } catch (const std::exception& e) {  // InputError for a bad file; anything OpenCV throws too
+    set_state(file_ && file_->frames_decoded() > 0 ? "ended" : "failed", e.what());
     return false;
   }
   if (config_.realtime) {
@@ -135,13 +137,13 @@ bool CameraSource::open_live() {
                                    cv::CAP_PROP_READ_TIMEOUT_MSEC, static_cast<int>(reconnect_.read_timeout_s * 1000)};
   bool ok = false;
   try {
-    if (all_digits(config_.source))
+    if (all_digits(config_.source) && config_.source.size() < 6)  // a device number, not a huge one
       ok = capture_->capture.open(std::stoi(config_.source), cv::CAP_V4L2, params);
     else if (config_.source.rfind("/dev/video", 0) == 0)
       ok = capture_->capture.open(config_.source, cv::CAP_V4L2, params);
     else
       ok = capture_->capture.open(config_.source, cv::CAP_FFMPEG, params);
-  } catch (const cv::Exception& e) {
+  } catch (const std::exception& e) {
     spdlog::debug("watch {}: {}", config_.name, e.what());
     ok = false;
   }
@@ -159,6 +161,7 @@ bool CameraSource::next_live(SourceFrame& out) {
   while (!stopped_) {
     if (!capture_) {
       if (open_live()) {
+        ++connection_;
         spdlog::info("watch {}: {} opened", config_.name, config_.source);
       } else {
         set_state("reconnecting", config_.source + ": cannot open the stream");
@@ -172,7 +175,7 @@ bool CameraSource::next_live(SourceFrame& out) {
     bool ok = false;
     try {
       ok = capture_->capture.read(image) && !image.empty();
-    } catch (const cv::Exception&) {
+    } catch (const std::exception&) {
       ok = false;
     }
     if (!ok) {
@@ -198,6 +201,7 @@ bool CameraSource::next_live(SourceFrame& out) {
     if (clock_origin_s_ < 0) clock_origin_s_ = out.arrival_s;
     out.frame.image = image.isContinuous() ? image : image.clone();
     out.frame.index = index;
+    out.connection = connection_;
     out.frame.timestamp = out.arrival_s - clock_origin_s_;
     set_state("online", "");
     return true;

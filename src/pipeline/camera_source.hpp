@@ -45,6 +45,7 @@ bool is_file_source(const std::string& source);
 struct SourceFrame {
   vision::Frame frame;       // timestamp: file time, or the camera's clock (live)
   double arrival_s = 0;      // steady-clock seconds (steady_seconds()) when the frame was read
+  int connection = 0;        // live: which connection delivered it (1, 2, ... : a reconnect changes it)
 };
 
 double steady_seconds();
@@ -52,8 +53,9 @@ double steady_seconds();
 class CameraSource {
  public:
   using StateCallback = std::function<void(const std::string& state, const std::string& error)>;
-  // States: "starting" → "online" ⇄ "reconnecting"; files end in "ended". on_state is called on
-  // each change from the reading thread. Nothing is opened before the first next().
+  // States: "starting" → "online" ⇄ "reconnecting"; files end in "ended", or "failed" when no
+  // frame could be read. on_state is called from the reading thread on each change and on each
+  // failed reconnection attempt. Nothing is opened before the first next().
   CameraSource(CameraConfig config, vision::VideoReaderOptions reader, ReconnectParams reconnect,
                StateCallback on_state = {});
   ~CameraSource();
@@ -93,6 +95,7 @@ class CameraSource {
   double clock_origin_s_ = -1;              // steady time of the first live frame
   double file_origin_wall_ = -1, file_origin_ts_ = 0;  // realtime pacing of files
   std::int64_t index_ = 0;
+  int connection_ = 0;
   std::atomic<bool> stopped_{false};
   std::atomic<std::int64_t> reconnects_{0};
   mutable std::mutex mutex_;

@@ -26,13 +26,17 @@ namespace {
 using watch_detail::CameraRun;
 using watch_detail::WatchShared;
 
+// UTC to the millisecond: event ids stay unique across restarts (a crash loop included).
 std::string compact_utc_now() {
-  const std::time_t t = std::time(nullptr);
+  const double now = alerts::unix_now();
+  const std::time_t t = static_cast<std::time_t>(now);
   std::tm tm{};
   gmtime_r(&t, &tm);
   char buf[32];
-  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%SZ", &tm);
-  return buf;
+  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%S", &tm);
+  char ms[8];
+  std::snprintf(ms, sizeof ms, "%03dZ", static_cast<int>((now - static_cast<double>(t)) * 1000) % 1000);
+  return std::string(buf) + ms;
 }
 
 double resident_bytes() {
@@ -52,6 +56,14 @@ void check_options(const WatchOptions& o) {
     throw UsageError("watch: --judge-every and --judge-window must be > 0, and --max-window ≥ --judge-window");
   if (!(o.events.close_normal_s > 0)) throw UsageError("watch: --close-normal must be > 0");
   if (o.events.confirmations < 1) throw UsageError("watch: --confirm must be ≥ 1");
+  if (o.judge.keep_s < o.judge.max_window_s)
+    throw UsageError("watch: --keep must be at least --max-window (" + std::to_string(o.judge.max_window_s) + " s)");
+  if (!(o.reconnect.min_s > 0) || o.reconnect.max_s < o.reconnect.min_s)
+    throw UsageError("watch: --reconnect-max must be ≥ " + std::to_string(o.reconnect.min_s) + " s");
+  if (!(o.reconnect.read_timeout_s > 0) || !(o.reconnect.open_timeout_s > 0))
+    throw UsageError("watch: --read-timeout must be > 0");
+  if (o.media.clip_before_s < 0 || o.media.clip_after_s < 0)
+    throw UsageError("watch: --clip-before and --clip-after must be ≥ 0");
   if (o.max_queue_s <= 0) throw UsageError("watch: --max-queue must be > 0");
   if (o.analyze.close_after_s <= 0) throw UsageError("watch: --close-after must be > 0");
 }
@@ -125,61 +137,100 @@ void write_stop_line(WatchShared& shared, const WatchSummary& s) {
                                {"judgements", c.judgements}, {"alerts", c.alerts}, {"state", c.state},
                                {"verdict_latency_mean_s", c.verdict_latency_mean_s},
                                {"verdict_latency_max_s", c.verdict_latency_max_s}};
-  shared.log->write_line(line.dump());
+  shared.log->write_line(alerts::json_text(line));
 }
+
+}  // namespace
+
+namespace {
+
+// The models, and the options as the cameras run them.
+struct LoadedModels {
+  detect::Detector detector;
+  trajectory::TrajectoryModel trajectory;
+};
+
+WatchOptions effective_options(const WatchOptions& options, const trajectory::TrajectoryModel& trajectory) {
+  WatchOptions e = options;
+  e.analyze.back_end.placement.model = &trajectory;
+  if (!(e.analyze.back_end.gate.min_person_s > 0)) e.analyze.back_end.gate.min_person_s = options.analyze.detector.min_window_s;
+  // The cameras run side by side: each front end gets its share of the cores (and so holds
+  // fewer copies of the pose networks, one per worker) unless --threads says otherwise.
+  if (e.analyze.pose.threads <= 0)
+    e.analyze.pose.threads = std::max(1, hardware_threads() / static_cast<int>(options.cameras.size()));
+  // The frames kept for alerts reach back over the longest judging window and the clip around it.
+  e.media.keep_s = std::max(e.media.keep_s, e.judge.max_window_s + e.media.clip_before_s + e.media.clip_after_s + 5.0);
+  return e;
+}
+
+// Stops the cameras and the workers in an order that leaves no thread calling into a camera
+// that is gone, also when run_watch leaves by an exception.
+struct StopInOrder {
+  WatchShared& shared;
+  std::vector<std::unique_ptr<CameraRun>>& cameras;
+  bool done = false;
+  void operator()(const std::string& reason) {
+    if (done) return;
+    done = true;
+    for (auto& c : cameras) c->request_stop(reason);
+    for (auto& c : cameras) c->join();
+    // After a stop nobody acts on the in-view windows still waiting; the closed tracks are judged.
+    shared.judge->finish(/*drop_windows=*/reason == "shutdown");
+  }
+  ~StopInOrder() {
+    try {
+      (*this)("shutdown");
+      shared.clips->finish();
+    } catch (...) {  // destructors must not throw; the exception that brought us here goes on
+    }
+  }
+};
 
 }  // namespace
 
 WatchSummary run_watch(const WatchOptions& options, const std::atomic<bool>& stop,
                        const std::function<void(int)>& on_started) {
   check_options(options);
-  const double t0 = steady_seconds();
   std::filesystem::create_directories(options.out_dir);
+  if (options.http_port > 0) alerts::check_port_free(options.http_bind, options.http_port);  // fail before the models load
   const detect::Detector detector = detect::Detector::load(options.analyze.detector);
   const std::string traj_dir =
       options.analyze.trajectory_model_dir.empty() ? model_dir("trajectory") : options.analyze.trajectory_model_dir;
   const trajectory::TrajectoryModel trajectory_model = trajectory::TrajectoryModel::load(traj_dir);
-  BackEndParams params = options.analyze.back_end;
-  params.placement.model = &trajectory_model;
-  if (!(params.gate.min_person_s > 0)) params.gate.min_person_s = options.analyze.detector.min_window_s;
-  WatchOptions effective = options;
-  effective.analyze.back_end = params;
-  // The cameras run side by side: each front end gets its share of the cores (and so holds
-  // fewer copies of the pose networks, one per worker) unless --threads says otherwise.
-  if (effective.analyze.pose.threads <= 0)
-    effective.analyze.pose.threads = std::max(1, hardware_threads() / static_cast<int>(options.cameras.size()));
+  const WatchOptions effective = effective_options(options, trajectory_model);
 
   WatchShared shared(effective);
   shared.run_stamp = compact_utc_now();
   shared.wall_origin = alerts::unix_now();
   shared.steady_origin = steady_seconds();
   start_sinks(shared);
-  shared.judge = std::make_unique<watch_detail::JudgeWorker>(detector, params);
+  shared.judge = std::make_unique<watch_detail::JudgeWorker>(detector, effective.analyze.back_end);
   shared.clips = std::make_unique<watch_detail::ClipWorker>();
   std::vector<std::unique_ptr<CameraRun>> cameras;
+  StopInOrder stop_all{shared, cameras};
   for (const auto& c : options.cameras) cameras.push_back(std::make_unique<CameraRun>(shared, c));
   auto ops = start_ops(shared, cameras);
   WatchSummary summary;
   summary.http_port = ops ? ops->port() : -1;
+  const double t0 = steady_seconds();
   for (auto& c : cameras) c->start();
   spdlog::info("watch: {} camera(s){}", cameras.size(),
                ops ? " — status on http://" + options.http_bind + ":" + std::to_string(ops->port()) + "/" : "");
   if (on_started) on_started(summary.http_port);
 
   summary.stop_reason = wait_for_end(options, stop, cameras, t0);
-  for (auto& c : cameras) c->request_stop();
-  for (auto& c : cameras) c->join();
-  shared.judge->finish();
   const std::string reason = summary.stop_reason == "sources ended" ? "stream ended" : "shutdown";
+  stop_all(reason);
   for (auto& c : cameras) {
     c->close_events(reason);
     c->flush_clips();
+    shared.camera_state(c->name(), "offline");
   }
   shared.clips->finish();
   for (auto& c : cameras) summary.cameras.push_back(c->summary());
   for (const auto& c : summary.cameras) {
     summary.alerts += c.alerts;
-    if (c.frames == 0 && !c.last_error.empty() && is_file_source(c.source)) summary.input_errors.push_back(c.last_error);
+    if (c.state == "failed") summary.input_errors.push_back(c.last_error);
   }
   summary.seconds = steady_seconds() - t0;
   write_stop_line(shared, summary);

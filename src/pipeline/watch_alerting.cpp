@@ -1,5 +1,6 @@
 // What a camera of `watch` does with the judge's results (watch_run.hpp): person lines, event
 // rules, alerts with their snapshot, clips once their seconds after are seen, closing.
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 
@@ -17,6 +18,14 @@ constexpr std::size_t kRecentEvents = 20;  // per camera, on the status page
 
 nlohmann::ordered_json number_or_null(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; }
 
+// A camera name as one folder name: anything but letters, digits, '-' and '_' becomes '_', so
+// that no name ("../x", "/tmp/x", "a/b") reaches outside DIR/events or nests folders.
+std::string path_segment(const std::string& name) {
+  std::string out;
+  for (unsigned char c : name) out += std::isalnum(c) || c == '-' || c == '_' ? static_cast<char>(c) : '_';
+  return out.empty() ? "_" : out;
+}
+
 }  // namespace
 
 void CameraRun::on_result(const JudgeJob& job, const PersonResult& result) {
@@ -30,16 +39,15 @@ void CameraRun::on_result(const JudgeJob& job, const PersonResult& result) {
   std::vector<EventAction> actions;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (job.final) {
-      write_person_line(result, job);
-      actions = events_.person_closed(job.track.id, j, job.stream_ended ? "stream ended" : "person lost");
-    } else if (j) {
-      if (shared_.options.log_verdicts) write_verdict_line(*j, job);
-      actions = events_.judged(*j);
-    }
-    apply(actions, job);
+    if (job.final) actions = events_.person_closed(job.track.id, j, job.close_reason);
+    else if (j) actions = events_.judged(*j);
     open_gauge_->set(events_.open_events());
   }
+  // Files and sinks outside the lock: a slow disk or a paused stdout must not stall the
+  // processor thread, which takes the same lock for every frame.
+  if (job.final) write_person_line(result, job);
+  else if (j && shared_.options.log_verdicts) write_verdict_line(*j, job);
+  apply(actions, job);
 }
 
 // The person's verdict on their whole track, as analyze's result.json gives it.
@@ -59,9 +67,9 @@ void CameraRun::write_person_line(const PersonResult& r, const JudgeJob& job) {
                                  {"event_start_s", v.event ? nlohmann::ordered_json(v.event->start_s) : nullptr},
                                  {"event_end_s", v.event ? nlohmann::ordered_json(v.event->end_s) : nullptr},
                                  {"explanation", v.verdict.explanation},
-                                 {"stream_ended", job.stream_ended},
+                                 {"close_reason", job.close_reason},
                                  {"time", alerts::iso8601_utc(alerts::unix_now())}};
-  shared_.log->write_line(line.dump());
+  shared_.log->write_line(alerts::json_text(line));
 }
 
 // One in-view judgement, as the event rules saw it (--log-verdicts).
@@ -78,7 +86,7 @@ void CameraRun::write_verdict_line(const Judgement& j, const JudgeJob& job) {
                                  {"lying", j.lying},
                                  {"event_start_s", j.event_start_s},
                                  {"event_end_s", j.event_end_s}};
-  shared_.log->write_line(line.dump());
+  shared_.log->write_line(alerts::json_text(line));
 }
 
 void CameraRun::apply(const std::vector<EventAction>& actions, const JudgeJob& job) {
@@ -88,7 +96,12 @@ void CameraRun::apply(const std::vector<EventAction>& actions, const JudgeJob& j
   }
 }
 
+// When the frame at stream time `time_s` arrived. Before the oldest arrival kept, stream time
+// is taken to pass as wall time does (true of live streams and realtime files).
 double CameraRun::arrival_of(double time_s, double fallback) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (arrivals_.empty()) return fallback;
+  if (time_s < arrivals_.front().time_s) return arrivals_.front().arrival_s - (arrivals_.front().time_s - time_s);
   for (const Arrival& a : arrivals_)
     if (a.time_s >= time_s) return a.arrival_s;
   return fallback;
@@ -98,7 +111,7 @@ void CameraRun::raise_alert(const EventAction& a, const JudgeJob& job) {
   const Judgement& j = a.judgement;
   alerts::AlertEvent e;
   e.kind = "alert";
-  e.event_id = config_.name + "-" + shared_.run_stamp + "-" + std::to_string(a.event_no);
+  e.event_id = path_segment(config_.name) + "-" + shared_.run_stamp + "-" + std::to_string(a.event_no);
   e.camera = config_.name;
   e.person_id = a.person;
   e.condition = j.condition;
@@ -126,19 +139,20 @@ void CameraRun::raise_alert(const EventAction& a, const JudgeJob& job) {
                e.end_s, e.explanation);
   alerts_total_->add(1);
   shared_.publish(e);
-  remember(e);
   PendingClip clip;
   clip.alert = e;
   clip.alert.snapshot_jpeg.clear();
   clip.t0 = j.event_start_s - shared_.options.media.clip_before_s;
   clip.t1 = std::max(j.event_end_s, job.newest_s) + shared_.options.media.clip_after_s;
+  std::lock_guard<std::mutex> lock(mutex_);
+  remember(e);
   pending_.push_back(clip);
 }
 
 void CameraRun::publish_closed(const EventAction& a) {
   alerts::AlertEvent e;
   e.kind = "closed";
-  e.event_id = config_.name + "-" + shared_.run_stamp + "-" + std::to_string(a.event_no);
+  e.event_id = path_segment(config_.name) + "-" + shared_.run_stamp + "-" + std::to_string(a.event_no);
   e.camera = config_.name;
   e.person_id = a.person;
   e.condition = a.judgement.condition;
@@ -150,6 +164,7 @@ void CameraRun::publish_closed(const EventAction& a) {
   e.privacy = privacy_name(shared_.options.privacy);
   e.close_reason = a.reason;
   shared_.publish(e);
+  std::lock_guard<std::mutex> lock(mutex_);
   remember(e);
 }
 
@@ -159,14 +174,14 @@ void CameraRun::remember(const alerts::AlertEvent& e) {
   while (recent_.size() > kRecentEvents) recent_.pop_back();
 }
 
-// Clips whose seconds after the event have been seen (or all, at the end) to the clip writer.
-void CameraRun::check_clips(bool all) {
+// Clips whose seconds after the event have been seen by stream time now_s (or all, at the
+// end) to the clip writer.
+void CameraRun::check_clips(double now_s, bool all) {
   std::vector<PendingClip> due;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    const double newest = media_.newest_s();
     for (auto it = pending_.begin(); it != pending_.end();) {
-      if (all || newest >= it->t1) {
+      if (all || now_s >= it->t1) {
         due.push_back(*it);
         it = pending_.erase(it);
       } else {
@@ -179,7 +194,11 @@ void CameraRun::check_clips(bool all) {
       const fs::path dir = fs::path(shared_.options.out_dir) / "events" / clip.alert.event_id;
       fs::create_directories(dir);
       const std::string path = (dir / "clip.avi").string();
-      if (media_.write_clip(path, clip.t0, clip.t1) == 0) return;
+      if (media_.write_clip(path, clip.t0, clip.t1) == 0) {
+        spdlog::warn("watch {}: no frame kept for the clip of {} ({:.1f}–{:.1f} s)", config_.name, clip.alert.event_id,
+                     clip.t0, clip.t1);
+        return;
+      }
       clip.alert.kind = "clip";
       clip.alert.clip_file = path;
       clip.alert.time = alerts::iso8601_utc(alerts::unix_now());
@@ -190,12 +209,16 @@ void CameraRun::check_clips(bool all) {
   }
 }
 
-void CameraRun::flush_clips() { check_clips(true); }
+void CameraRun::flush_clips() { check_clips(0, true); }
 
 void CameraRun::close_events(const std::string& reason) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  for (const EventAction& a : events_.close_all(reason)) publish_closed(a);
-  open_gauge_->set(0);
+  std::vector<EventAction> actions;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    actions = events_.close_all(reason);
+    open_gauge_->set(0);
+  }
+  for (const EventAction& a : actions) publish_closed(a);
 }
 
 alerts::CameraView CameraRun::view() const {

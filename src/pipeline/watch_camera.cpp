@@ -15,11 +15,16 @@ namespace fs = std::filesystem;
 namespace {
 
 
-std::size_t queue_capacity(const WatchOptions& o, const CameraConfig& c) {
-  // Sized at 30 frames/s: the rate is only known once the stream is open.
+// Frames for max_queue_s seconds at `fps` (30 frames/s until the stream says its rate). A file
+// read as fast as possible needs only a few: its reader waits instead.
+std::size_t queue_capacity(const WatchOptions& o, const CameraConfig& c, double fps) {
   const bool bounded_by_time = !is_file_source(c.source) || c.realtime;
-  return bounded_by_time ? static_cast<std::size_t>(std::max(2.0, o.max_queue_s * 30.0)) : 8;
+  return bounded_by_time ? static_cast<std::size_t>(std::max(2.0, o.max_queue_s * (fps > 0 ? fps : 30.0))) : 8;
 }
+
+// Trimming a person's track erases from the front of a vector: done a few seconds at a time,
+// not a frame at a time.
+constexpr double kTrimChunkS = 5.0;
 
 }  // namespace
 
@@ -38,13 +43,13 @@ CameraRun::CameraRun(WatchShared& shared, CameraConfig config)
                 if (state == "reconnecting") reconnects_total_->add(1);
                 nlohmann::ordered_json line = {{"type", "camera"}, {"camera", config_.name}, {"state", state},
                                                {"error", error}, {"time", alerts::iso8601_utc(alerts::unix_now())}};
-                shared_.log->write_line(line.dump());
+                shared_.log->write_line(alerts::json_text(line));
                 shared_.camera_state(config_.name, state);
               }),
       book_(shared.options.analyze.close_after_s, shared.options.analyze.thumbnails),
       events_(shared.options.events),
       media_(shared.options.media, shared.options.privacy),
-      frames_(queue_capacity(shared.options, config)) {
+      frames_(queue_capacity(shared.options, config, 0)) {
   const alerts::Labels l = {{"camera", config_.name}};
   auto& m = shared_.metrics;
   frames_total_ = &m.counter("oad2d_frames_total", "Frames processed", l);
@@ -76,7 +81,11 @@ void CameraRun::start() {
   processor_ = std::thread([this] { process_loop(); });
 }
 
-void CameraRun::request_stop() {
+void CameraRun::request_stop(const std::string& reason) {
+  {
+    std::lock_guard<std::mutex> lock(end_mutex_);
+    end_reason_ = reason;
+  }
   source_.stop();
   frames_.cancel();
 }
@@ -89,9 +98,14 @@ void CameraRun::join() {
 void CameraRun::read_loop() {
   const bool drop = source_.live() || config_.realtime;
   SourceFrame f;
+  bool sized = false;
   while (source_.next(f)) {
+    if (!sized && source_.fps() > 0) {
+      frames_.set_capacity(queue_capacity(shared_.options, config_, source_.fps()));
+      sized = true;
+    }
     if (drop) {
-      if (frames_.push_drop_oldest(std::move(f))) dropped_total_->add(1);
+      dropped_total_->add(static_cast<double>(frames_.push_drop_oldest(std::move(f))));
     } else if (!frames_.push(std::move(f))) {
       break;
     }
@@ -117,19 +131,28 @@ void CameraRun::process_loop() {
         spdlog::error("watch {}: frame {} skipped: {}", config_.name, f.frame.index, e.what());
     }
   }
-  submit_closed(book_.close_all(), newest_s, arrival_s, true);
+  std::string reason;
+  {
+    std::lock_guard<std::mutex> lock(end_mutex_);
+    reason = end_reason_;
+  }
+  submit_closed(book_.close_all(), newest_s, arrival_s, reason);
   finished_ = true;
 }
 
 void CameraRun::process_frame(SourceFrame& f) {
   if (image_size_ != f.frame.size()) {
     if (!image_size_.empty()) {  // a reconnect brought another resolution: start the front end afresh
-      submit_closed(book_.close_all(), f.frame.timestamp, f.arrival_s, false);
+      submit_closed(book_.close_all(), f.frame.timestamp, f.arrival_s, "person lost");
       stream_ = std::make_unique<vision::PoseStream>(shared_.options.analyze.pose);
       flow_ = std::make_unique<vision::FlowAhead>(shared_.options.analyze.pose);
     }
     image_size_ = f.frame.size();
+  } else if (f.connection != connection_) {  // a reconnect: no optical flow across the gap
+    flow_ = std::make_unique<vision::FlowAhead>(shared_.options.analyze.pose);
   }
+  connection_ = f.connection;
+  check_clips(f.frame.timestamp, false);  // before this frame pushes old ones out of the media
   double flow_seconds = 0;
   vision::FlowField flow = flow_->next(f.frame, flow_seconds);
   const vision::PoseFrameResult r = stream_->push(f.frame, std::move(flow), flow_seconds);
@@ -140,10 +163,11 @@ void CameraRun::process_frame(SourceFrame& f) {
     while (!arrivals_.empty() && r.time_s - arrivals_.front().time_s > shared_.options.media.keep_s) arrivals_.pop_front();
     people_ = static_cast<int>(r.people.size());
   }
-  submit_closed(book_.add(r, f.frame), r.time_s, f.arrival_s, false);
-  for (PersonBuffer* p : book_.open()) p->trim_before(r.time_s - shared_.options.judge.keep_s);
+  submit_closed(book_.add(r, f.frame), r.time_s, f.arrival_s, "person lost");
+  const double keep_from = r.time_s - shared_.options.judge.keep_s;
+  for (PersonBuffer* p : book_.open())
+    if (p->track().first_s() < keep_from - kTrimChunkS) p->trim_before(keep_from);
   schedule_windows(r.time_s, f.arrival_s);
-  check_clips(false);
   frames_total_->add(1);
   people_gauge_->set(static_cast<double>(r.people.size()));
   update_rate(f.arrival_s);
@@ -162,11 +186,11 @@ void CameraRun::update_rate(double arrival_s) {
 }
 
 void CameraRun::submit_closed(std::vector<std::unique_ptr<PersonBuffer>> closed, double newest_s, double arrival_s,
-                              bool ended) {
+                              const std::string& reason) {
   for (auto& buffer : closed) {
     JudgeJob job;
     job.final = true;
-    job.stream_ended = ended;
+    job.close_reason = reason;
     job.camera = this;
     job.image_size = image_size_;
     job.newest_s = newest_s;

@@ -12,8 +12,9 @@
 namespace oad2d::pipeline {
 namespace {
 
-// yaml-cpp's tree as JSON, so that both formats are read by one function. Scalars stay strings
-// except the YAML booleans, which the camera entries use.
+// yaml-cpp's tree as JSON, so that both formats are read by one function. Every scalar stays a
+// string (a camera named "yes" or "no" keeps its name); the fields that are flags read
+// true/false/yes/no themselves (flag()).
 nlohmann::json yaml_to_json(const YAML::Node& node) {
   switch (node.Type()) {
     case YAML::NodeType::Map: {
@@ -26,12 +27,8 @@ nlohmann::json yaml_to_json(const YAML::Node& node) {
       for (const auto& item : node) j.push_back(yaml_to_json(item));
       return j;
     }
-    case YAML::NodeType::Scalar: {
-      const std::string s = node.Scalar();
-      if (s == "true" || s == "True" || s == "yes") return true;
-      if (s == "false" || s == "False" || s == "no") return false;
-      return s;
-    }
+    case YAML::NodeType::Scalar:
+      return node.Scalar();
     default:
       return nullptr;
   }
@@ -48,6 +45,17 @@ nlohmann::json parse_config(const std::string& path) {
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path + ": not valid JSON: " + e.what());
   }
+}
+
+// A JSON boolean, or a YAML one read as text.
+bool flag(const nlohmann::json& v, const std::string& where) {
+  if (v.is_boolean()) return v.get<bool>();
+  if (v.is_string()) {
+    const std::string t = v.get<std::string>();
+    if (t == "true" || t == "True" || t == "yes" || t == "on") return true;
+    if (t == "false" || t == "False" || t == "no" || t == "off") return false;
+  }
+  throw InputError(where + ": \"realtime\" must be true or false");
 }
 
 void check_unique(const std::vector<CameraConfig>& cameras, const std::string& where) {
@@ -72,10 +80,7 @@ std::vector<CameraConfig> read_camera_config(const std::string& path) {
     cam.source = c["source"].get<std::string>();
     cam.name = c.contains("name") && c["name"].is_string() ? c["name"].get<std::string>() : "cam" + std::to_string(i);
     if (cam.name.empty()) throw InputError(where + ": empty \"name\"");
-    if (c.contains("realtime")) {
-      if (!c["realtime"].is_boolean()) throw InputError(where + ": \"realtime\" must be true or false");
-      cam.realtime = c["realtime"].get<bool>();
-    }
+    if (c.contains("realtime")) cam.realtime = flag(c["realtime"], where);
     out.push_back(cam);
   }
   check_unique(out, path);

@@ -29,7 +29,7 @@ class CameraRun;
 
 struct JudgeJob {
   bool final = false;            // the whole closed track (analyze's judgement) vs a window in view
-  bool stream_ended = false;     // final jobs at the end of the stream / shutdown
+  std::string close_reason = "person lost";  // final jobs: why the track closed ("stream ended", "shutdown")
   CameraRun* camera = nullptr;
   cv::Size image_size;
   double newest_s = 0;           // stream time of the newest frame in the job
@@ -45,12 +45,17 @@ class JudgeWorker {
   // Window jobs of a person replace their job still waiting (the newer window holds it): a
   // machine that falls behind judges less often, it never queues without bound.
   void submit(JudgeJob job);
-  void finish();                 // judges what is waiting, then stops
+  // Judges what is waiting (the window jobs too, unless drop_windows: a stop need not wait for
+  // verdicts nobody will act on), then stops.
+  void finish(bool drop_windows = false);
   std::int64_t replaced() const { return replaced_.load(); }
 
  private:
   void loop();
   void run_round(std::vector<JudgeJob>& round);
+  void judge_alone(JudgeJob& job);
+  void deliver(const JudgeJob& job, const PersonResult& result);
+  static constexpr std::size_t kMaxJobsPerRound = 16;  // as analyze's BackEndWorker
   const detect::Detector& detector_;
   BackEndParams params_;
   std::mutex mutex_;
@@ -95,7 +100,8 @@ class CameraRun {
   CameraRun(WatchShared& shared, CameraConfig config);
   ~CameraRun();
   void start();
-  void request_stop();
+  // Stops reading; the open tracks are judged with `reason` as their close reason.
+  void request_stop(const std::string& reason = "shutdown");
   void join();
   bool finished() const { return finished_.load(); }
   // The judge thread's result of one of this camera's jobs.
@@ -117,9 +123,10 @@ class CameraRun {
   void read_loop();
   void process_loop();
   void process_frame(SourceFrame& f);
-  void submit_closed(std::vector<std::unique_ptr<PersonBuffer>> closed, double newest_s, double arrival_s, bool ended);
+  void submit_closed(std::vector<std::unique_ptr<PersonBuffer>> closed, double newest_s, double arrival_s,
+                     const std::string& reason);
   void schedule_windows(double newest_s, double arrival_s);
-  void check_clips(bool all);
+  void check_clips(double now_s, bool all);
   void apply(const std::vector<EventAction>& actions, const JudgeJob& job);
   void raise_alert(const EventAction& a, const JudgeJob& job);
   void publish_closed(const EventAction& a);
@@ -140,6 +147,9 @@ class CameraRun {
   BoundedQueue<SourceFrame> frames_;
   std::thread reader_, processor_;
   std::atomic<bool> finished_{false};
+  std::mutex end_mutex_;
+  std::string end_reason_ = "stream ended";  // the close reason of the tracks still open at the end
+  int connection_ = 0;                         // the source connection of the last frame
   cv::Size image_size_;
   std::map<int, double> last_judged_;        // person → stream time of their last window job
   mutable std::mutex mutex_;                  // events_, pending_, recent_, arrivals_, counters below

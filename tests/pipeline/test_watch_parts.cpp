@@ -205,7 +205,7 @@ TEST(WatchConfig, BadConfigsNameTheFileAndTheEntry) {
   expect_error("b.yaml", "cameras: [a: b: c", "not valid YAML");
   expect_error("c.json", "{\"cameras\": [{\"name\": \"x\"}]}", "cameras[0]");
   expect_error("d.json", R"({"cameras": [{"name": "x", "source": "a"}, {"name": "x", "source": "b"}]})", "used twice");
-  expect_error("e.json", R"({"cameras": [{"source": "a", "realtime": "yes"}]})", "realtime");
+  expect_error("e.json", R"({"cameras": [{"source": "a", "realtime": "maybe"}]})", "realtime");
   expect_error("f.json", "[]", "expected");
   EXPECT_THROW(read_camera_config(tmp.file("missing.json")), InputError);
 }

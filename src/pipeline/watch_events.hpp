@@ -30,8 +30,11 @@ struct EventParams {
   double close_normal_s = 10.0;
   // Abnormal judgements in a row that open an event whose only ground is the words (the
   // describer's sentence for a window). The in-view windows overlap by all but a second, so a
-  // sentence that is right repeats, and a one-off misreading does not.
-  int confirmations = 1;
+  // sentence that is right repeats, and a one-off misreading does not. 2: chosen on the tuning
+  // split of benchmarks/real-v1 (docs/watch.md, "Choosing --confirm"): against 1, false alerts
+  // 94.5 → 55.6 per hour, falls alerted 41 → 38 of 46, +0.6 s of motion needed after a fall;
+  // 3 saves 5.6 more per hour for a further second of delay.
+  int confirmations = 2;
 };
 
 struct Judgement {

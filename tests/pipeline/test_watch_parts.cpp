@@ -34,8 +34,16 @@ Judgement judgement(int person, double t, bool abnormal, bool lying = false) {
   return j;
 }
 
+// Rules other than the confirmation, with one abnormal judgement enough to open.
+EventParams one_shot() {
+  EventParams p;
+  p.close_normal_s = 10.0;
+  p.confirmations = 1;
+  return p;
+}
+
 TEST(WatchEvents, AnEventIsRaisedOnceAndClosesAfterBeingNormalForAWhile) {
-  WatchEvents ev({/*close_normal_s=*/10.0});
+  WatchEvents ev(one_shot());
   EXPECT_TRUE(ev.judged(judgement(0, 1, false)).empty());
   auto a = ev.judged(judgement(0, 2, true));
   ASSERT_EQ(a.size(), 1u);
@@ -55,6 +63,12 @@ TEST(WatchEvents, AnEventIsRaisedOnceAndClosesAfterBeingNormalForAWhile) {
   a = ev.judged(judgement(0, 20, true));  // a new event, a new number
   ASSERT_EQ(a.size(), 1u);
   EXPECT_EQ(a[0].event_no, 2);
+}
+
+TEST(WatchEvents, TheDefaultWantsTwoInARow) {
+  WatchEvents ev;
+  EXPECT_TRUE(ev.judged(judgement(0, 1, true)).empty());
+  EXPECT_EQ(ev.judged(judgement(0, 2, true)).size(), 1u);
 }
 
 TEST(WatchEvents, WordsAloneNeedConfirmationsAFallSeenInTheMotionDoesNot) {
@@ -79,7 +93,7 @@ TEST(WatchEvents, WordsAloneNeedConfirmationsAFallSeenInTheMotionDoesNot) {
 }
 
 TEST(WatchEvents, APersonLyingStillStaysInTheOpenEvent) {
-  WatchEvents ev({10.0});
+  WatchEvents ev(one_shot());
   ev.judged(judgement(0, 5, true));
   for (double t = 6; t < 100; t += 1) EXPECT_TRUE(ev.judged(judgement(0, t, false, /*lying=*/true)).empty()) << t;
   EXPECT_EQ(ev.open_events(), 1);
@@ -88,7 +102,7 @@ TEST(WatchEvents, APersonLyingStillStaysInTheOpenEvent) {
 }
 
 TEST(WatchEvents, PeopleAreIndependentAndTrackEndsClose) {
-  WatchEvents ev({10.0});
+  WatchEvents ev(one_shot());
   ev.judged(judgement(0, 5, true));
   ev.judged(judgement(1, 5, true));
   EXPECT_EQ(ev.open_events(), 2);

@@ -29,6 +29,7 @@ EventAction WatchEvents::close(int person, const std::string& reason) {
 }
 
 std::vector<EventAction> WatchEvents::judged(const Judgement& j) {
+  judged_in_view_[j.person] = true;
   auto it = open_.find(j.person);
   if (it == open_.end()) {
     int& streak = streak_[j.person];
@@ -54,7 +55,16 @@ std::vector<EventAction> WatchEvents::person_closed(int person, const std::optio
   // The verdict on the whole track counts as one more judgement in a row: a fall seen only at
   // the end still opens (and at once closes) an event, a lone misreading still does not.
   std::vector<EventAction> out;
-  if (!open_.count(person) && final_judgement) out = judged(*final_judgement);
+  const bool in_view = judged_in_view_.count(person) > 0;
+  judged_in_view_.erase(person);
+  if (!open_.count(person) && final_judgement) {
+    if (in_view) {
+      out = judged(*final_judgement);
+      judged_in_view_.erase(person);
+    } else if (final_judgement->abnormal) {
+      out.push_back(open(*final_judgement));
+    }
+  }
   streak_.erase(person);
   if (open_.count(person)) out.push_back(close(person, reason));
   return out;

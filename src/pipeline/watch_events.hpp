@@ -12,8 +12,10 @@
 //   - a person judged normal and not lying for close_normal_s since the last abnormal or lying
 //     judgement → closed, "normal again";
 //   - the person's track closed (left the view, or lost for the tracker's close-after time)
-//     → closed, "person lost". A final verdict that is abnormal where no event was open opens
-//     and closes one at once (the alert is late but not lost: a fall seen only at the end);
+//     → closed, "person lost". Where no event was open, the verdict on the whole track counts
+//     as one more judgement in a row; a track that was never judged in view (shorter than the
+//     gate's minimum until it closed: a 2-s clip) has nothing to confirm its verdict with, and
+//     an abnormal one opens and closes an event at once (late, but not lost);
 //   - the stream ended / the process stops → every open event closed with that reason.
 #include <map>
 #include <optional>
@@ -85,6 +87,7 @@ class WatchEvents {
   EventParams params_;
   std::map<int, OpenEvent> open_;  // person → their open event
   std::map<int, int> streak_;      // person → abnormal judgements in a row, no event open
+  std::map<int, bool> judged_in_view_;  // person → had an in-view judgement (until their track closes)
   int next_event_no_ = 1;
 };
 

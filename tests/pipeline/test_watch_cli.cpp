@@ -328,7 +328,9 @@ TEST(WatchCli, AnEverydayStreamedClipRaisesNothing) {
   HookReceiver hook;
   ASSERT_TRUE(rig.start_broker()) << rig.broker->log();
   ASSERT_TRUE(rig.start_stream());
-  ASSERT_TRUE(rig.start_watch(hook.url(), {"--duration", "25"}));
+  // A queue as long as the run: on a machine busy with other tests nothing is skipped (skipped
+  // frames blur the motion; what they do to the verdicts is docs/watch.md's concern, not this test's).
+  ASSERT_TRUE(rig.start_watch(hook.url(), {"--duration", "25", "--max-queue", "60"}));
   ASSERT_TRUE(rig.watch.wait_exit(120)) << rig.watch_log();
   EXPECT_EQ(rig.watch.exit_code(), 0) << rig.watch_log();
   EXPECT_EQ(hook.posts(), 0u);

@@ -84,12 +84,15 @@ TEST(WatchEvents, WordsAloneNeedConfirmationsAFallSeenInTheMotionDoesNot) {
   Judgement fall = judgement(1, 6, true);
   fall.seen_in_motion = true;
   EXPECT_EQ(ev.judged(fall).size(), 1u);  // at once
-  // A final verdict counts as one more in the streak.
-  ev.judged(judgement(2, 7, true));
+  // A final verdict counts as one more in the streak...
+  ev.judged(judgement(2, 7, false));
   EXPECT_TRUE(ev.person_closed(2, judgement(2, 8, true)).empty());
   ev.judged(judgement(3, 7, true));
   ev.judged(judgement(3, 8, true));
   EXPECT_EQ(ev.person_closed(3, judgement(3, 9, true)).size(), 2u);  // opened and closed
+  // ...and a track never judged in view has nothing to confirm it with: its verdict raises.
+  EXPECT_EQ(ev.person_closed(4, judgement(4, 2, true)).size(), 2u);
+  EXPECT_TRUE(ev.person_closed(5, judgement(5, 2, false)).empty());
 }
 
 TEST(WatchEvents, APersonLyingStillStaysInTheOpenEvent) {

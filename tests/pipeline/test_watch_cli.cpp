@@ -430,7 +430,11 @@ TEST(WatchCli, BrokenCamerasAndDeadReceiversAreReportedWhileTheOthersWork) {
   }, 120)) << text << slurp(tmp.file("watch.log"));
   http_get(http_port, "/health", &status);
   EXPECT_EQ(status, 503);  // cameras are down
-  ASSERT_TRUE(wait_for([&] { return camera_was(out, "good", "ended"); }, 120)) << slurp(tmp.file("watch.log"));
+  // The good camera's file is read to its end and every frame of it processed.
+  ASSERT_TRUE(wait_for([&] {
+    return metric(http_get(http_port, "/metrics", &status), "oad2d_frames_total{camera=\"good\"}") >= 60;
+  }, 180)) << slurp(tmp.file("watch.log"));
+  EXPECT_TRUE(wait_for([&] { return camera_was(out, "good", "ended"); }, 30));
   EXPECT_EQ(watch.stop(SIGTERM), 0) << slurp(tmp.file("watch.log"));
   for (const std::string cam : {"garbage", "silent", "unreachable"}) {
     EXPECT_TRUE(camera_was(out, cam, "reconnecting")) << cam;

@@ -324,17 +324,22 @@ TEST(WatchCli, AnEverydayStreamedClipRaisesNothing) {
   OAD2D_REQUIRE_STREAMING();
   LiveRig rig;
   OAD2D_REQUIRE_VTEST(vtest, rig.tmp.path());
-  rig.clip = cut_clip(vtest, rig.tmp.file("clip.avi"), 0, 200);
+  rig.clip = cut_clip(vtest, rig.tmp.file("clip.avi"), 0, 300);  // 30 s: no loop in the 25 s watched
   HookReceiver hook;
   ASSERT_TRUE(rig.start_broker()) << rig.broker->log();
   ASSERT_TRUE(rig.start_stream());
   // A queue as long as the run: on a machine busy with other tests nothing is skipped (skipped
   // frames blur the motion; what they do to the verdicts is docs/watch.md's concern, not this test's).
-  ASSERT_TRUE(rig.start_watch(hook.url(), {"--duration", "25", "--max-queue", "60"}));
+  ASSERT_TRUE(rig.start_watch(hook.url(), {"--duration", "25", "--max-queue", "60", "--log-verdicts"}));
   ASSERT_TRUE(rig.watch.wait_exit(120)) << rig.watch_log();
   EXPECT_EQ(rig.watch.exit_code(), 0) << rig.watch_log();
-  EXPECT_EQ(hook.posts(), 0u);
-  EXPECT_TRUE(events_of(rig.out, "alert").empty());
+  std::string alerts_seen;  // on a failure: the alerts and the abnormal verdicts behind them
+  for (const auto& e : events(rig.out))
+    if (e.value("type", "") == "alert" || (e.value("type", "") == "verdict" && e["label"] == "abnormal") ||
+        e.value("type", "") == "stopped")
+      alerts_seen += e.dump() + "\n";
+  EXPECT_EQ(hook.posts(), 0u) << alerts_seen;
+  EXPECT_TRUE(events_of(rig.out, "alert").empty()) << alerts_seen;
   EXPECT_TRUE(rig.subscriber->on("oad2d/cam0/event").empty());
   const auto stopped = events_of(rig.out, "stopped");
   ASSERT_EQ(stopped.size(), 1u);

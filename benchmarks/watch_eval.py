@@ -97,9 +97,9 @@ def main():
     ap.add_argument("out")
     ap.add_argument("--split", default="")
     ap.add_argument("--realtime", action="store_true")
-    ap.add_argument("extra", nargs="*", help="after --: more watch options (e.g. --confirm 2)")
     ap.add_argument("--oad2d", default=os.path.join(os.path.dirname(__file__), "..", "build", "apps", "oad2d", "oad2d"))
-    a = ap.parse_args()
+    a, extra = ap.parse_known_args()  # what is left (after --) goes to watch, e.g. --max-side 640
+    a.extra = [x for x in extra if x != "--"]
     rows = [r for r in read_manifest(a.manifest) if not a.split or r.get("split") in a.split.split(",")]
     scores = []
     for i, r in enumerate(rows):

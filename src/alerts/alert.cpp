@@ -29,9 +29,7 @@ std::string iso8601_utc(double unix_seconds) {
   return std::string(buf) + millis;
 }
 
-namespace {
 nlohmann::ordered_json number_or_null(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; }
-}  // namespace
 
 nlohmann::ordered_json alert_json(const AlertEvent& e, bool embed_snapshot) {
   nlohmann::ordered_json j;

@@ -54,6 +54,9 @@ using oad2d::base64_encode;  // core/text_encoding.hpp
 std::string json_text(const nlohmann::ordered_json& j);
 std::string json_text(const nlohmann::json& j);
 
+// A number, or null where it is NaN or infinite (JSON has neither).
+nlohmann::ordered_json number_or_null(double v);
+
 // ISO-8601 UTC with milliseconds ("2026-12-25T09:12:03.250Z") of a system_clock time in seconds.
 std::string iso8601_utc(double unix_seconds);
 double unix_now();

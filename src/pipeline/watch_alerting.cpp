@@ -16,8 +16,6 @@ namespace {
 
 constexpr std::size_t kRecentEvents = 20;  // per camera, on the status page
 
-nlohmann::ordered_json number_or_null(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; }
-
 // A camera name as one folder name: anything but letters, digits, '-' and '_' becomes '_', so
 // that no name ("../x", "/tmp/x", "a/b") reaches outside DIR/events or nests folders.
 std::string path_segment(const std::string& name) {
@@ -61,9 +59,9 @@ void CameraRun::write_person_line(const PersonResult& r, const JudgeJob& job) {
                                  {"judged", r.judged()},
                                  {"label", r.judged() ? v.verdict.label : "unknown"},
                                  {"condition", v.verdict.condition},
-                                 {"confidence", number_or_null(v.verdict.confidence)},
-                                 {"start_s", number_or_null(v.start_s)},
-                                 {"end_s", number_or_null(v.end_s)},
+                                 {"confidence", alerts::number_or_null(v.verdict.confidence)},
+                                 {"start_s", alerts::number_or_null(v.start_s)},
+                                 {"end_s", alerts::number_or_null(v.end_s)},
                                  {"event_start_s", v.event ? nlohmann::ordered_json(v.event->start_s) : nullptr},
                                  {"event_end_s", v.event ? nlohmann::ordered_json(v.event->end_s) : nullptr},
                                  {"explanation", v.verdict.explanation},
@@ -81,7 +79,7 @@ void CameraRun::write_verdict_line(const Judgement& j, const JudgeJob& job) {
                                  {"window_start_s", job.track.first_s()},
                                  {"label", j.abnormal ? "abnormal" : "normal"},
                                  {"condition", j.condition},
-                                 {"confidence", number_or_null(j.confidence)},
+                                 {"confidence", alerts::number_or_null(j.confidence)},
                                  {"seen_in_motion", j.seen_in_motion},
                                  {"lying", j.lying},
                                  {"event_start_s", j.event_start_s},
@@ -107,10 +105,11 @@ double CameraRun::arrival_of(double time_s, double fallback) const {
   return fallback;
 }
 
-void CameraRun::raise_alert(const EventAction& a, const JudgeJob& job) {
+// What every message of an event says: which event, whose, what, when.
+alerts::AlertEvent CameraRun::event_message(const std::string& kind, const EventAction& a) const {
   const Judgement& j = a.judgement;
   alerts::AlertEvent e;
-  e.kind = "alert";
+  e.kind = kind;
   e.event_id = path_segment(config_.name) + "-" + shared_.run_stamp + "-" + std::to_string(a.event_no);
   e.camera = config_.name;
   e.person_id = a.person;
@@ -118,10 +117,16 @@ void CameraRun::raise_alert(const EventAction& a, const JudgeJob& job) {
   e.confidence = j.confidence;
   e.start_s = j.event_start_s;
   e.end_s = j.event_end_s;
-  e.start_time = alerts::iso8601_utc(shared_.wall_of_steady(arrival_of(j.event_start_s, job.newest_arrival_s)));
   e.time = alerts::iso8601_utc(alerts::unix_now());
   e.explanation = j.explanation;
   e.privacy = privacy_name(shared_.options.privacy);
+  return e;
+}
+
+void CameraRun::raise_alert(const EventAction& a, const JudgeJob& job) {
+  const Judgement& j = a.judgement;
+  alerts::AlertEvent e = event_message("alert", a);
+  e.start_time = alerts::iso8601_utc(shared_.wall_of_steady(arrival_of(j.event_start_s, job.newest_arrival_s)));
   e.snapshot_jpeg = media_.snapshot(j.event_end_s);
   e.latency_s = steady_seconds() - arrival_of(j.event_end_s, job.newest_arrival_s);
   e.decided_at_s = job.newest_s;
@@ -150,18 +155,7 @@ void CameraRun::raise_alert(const EventAction& a, const JudgeJob& job) {
 }
 
 void CameraRun::publish_closed(const EventAction& a) {
-  alerts::AlertEvent e;
-  e.kind = "closed";
-  e.event_id = path_segment(config_.name) + "-" + shared_.run_stamp + "-" + std::to_string(a.event_no);
-  e.camera = config_.name;
-  e.person_id = a.person;
-  e.condition = a.judgement.condition;
-  e.confidence = a.judgement.confidence;
-  e.start_s = a.judgement.event_start_s;
-  e.end_s = a.judgement.event_end_s;
-  e.time = alerts::iso8601_utc(alerts::unix_now());
-  e.explanation = a.judgement.explanation;
-  e.privacy = privacy_name(shared_.options.privacy);
+  alerts::AlertEvent e = event_message("closed", a);
   e.close_reason = a.reason;
   shared_.publish(e);
   std::lock_guard<std::mutex> lock(mutex_);

@@ -17,8 +17,7 @@ namespace {
 
 // Frames for max_queue_s seconds at `fps` (30 frames/s until the stream says its rate). A file
 // read as fast as possible needs only a few: its reader waits instead.
-std::size_t queue_capacity(const WatchOptions& o, const CameraConfig& c, double fps) {
-  const bool bounded_by_time = !is_file_source(c.source) || c.realtime;
+std::size_t queue_capacity(const WatchOptions& o, bool bounded_by_time, double fps) {
   return bounded_by_time ? static_cast<std::size_t>(std::max(2.0, o.max_queue_s * (fps > 0 ? fps : 30.0))) : 8;
 }
 
@@ -49,7 +48,7 @@ CameraRun::CameraRun(WatchShared& shared, CameraConfig config)
       book_(shared.options.analyze.close_after_s, shared.options.analyze.thumbnails),
       events_(shared.options.events),
       media_(shared.options.media, shared.options.privacy),
-      frames_(queue_capacity(shared.options, config, 0)) {
+      frames_(queue_capacity(shared.options, skips_when_behind(), 0)) {
   const alerts::Labels l = {{"camera", config_.name}};
   auto& m = shared_.metrics;
   frames_total_ = &m.counter("oad2d_frames_total", "Frames processed", l);
@@ -96,12 +95,12 @@ void CameraRun::join() {
 }
 
 void CameraRun::read_loop() {
-  const bool drop = source_.live() || config_.realtime;
+  const bool drop = skips_when_behind();
   SourceFrame f;
   bool sized = false;
   while (source_.next(f)) {
     if (!sized && source_.fps() > 0) {
-      frames_.set_capacity(queue_capacity(shared_.options, config_, source_.fps()));
+      frames_.set_capacity(queue_capacity(shared_.options, drop, source_.fps()));
       sized = true;
     }
     if (drop) {

@@ -120,6 +120,8 @@ class CameraRun {
   struct Arrival {
     double time_s, arrival_s;
   };
+  // Live sources and realtime files skip the oldest frame when behind; other files wait.
+  bool skips_when_behind() const { return source_.live() || config_.realtime; }
   void read_loop();
   void process_loop();
   void process_frame(SourceFrame& f);
@@ -128,6 +130,7 @@ class CameraRun {
   void schedule_windows(double newest_s, double arrival_s);
   void check_clips(double now_s, bool all);
   void apply(const std::vector<EventAction>& actions, const JudgeJob& job);
+  alerts::AlertEvent event_message(const std::string& kind, const EventAction& a) const;
   void raise_alert(const EventAction& a, const JudgeJob& job);
   void publish_closed(const EventAction& a);
   void remember(const alerts::AlertEvent& e);

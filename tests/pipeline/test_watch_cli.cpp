@@ -318,19 +318,23 @@ TEST(WatchCli, AStreamedClipsAlertReachesWebhookAndMqttAndSurvivesReconnects) {
   EXPECT_FALSE(events_of(rig.out, "closed").empty());  // the open events were closed, not dropped
 }
 
-// An everyday clip (people walking, Debian's vtest.avi) streamed the same way and judged by the
-// embedded models raises nothing, though people are judged while in view.
-TEST(WatchCli, AnEverydayStreamedClipRaisesNothing) {
+// An everyday clip (people walking, Debian's vtest.avi) played in real time with the same sinks
+// and judged by the embedded models raises nothing, though people are judged while in view.
+TEST(WatchCli, AnEverydayClipInRealTimeRaisesNothing) {
   OAD2D_REQUIRE_STREAMING();
   LiveRig rig;
   OAD2D_REQUIRE_VTEST(vtest, rig.tmp.path());
   rig.clip = cut_clip(vtest, rig.tmp.file("clip.avi"), 0, 300);  // 30 s: no loop in the 25 s watched
   HookReceiver hook;
   ASSERT_TRUE(rig.start_broker()) << rig.broker->log();
-  ASSERT_TRUE(rig.start_stream());
-  // A queue as long as the run: on a machine busy with other tests nothing is skipped (skipped
-  // frames blur the motion; what they do to the verdicts is docs/watch.md's concern, not this test's).
-  ASSERT_TRUE(rig.start_watch(hook.url(), {"--duration", "25", "--max-queue", "60", "--log-verdicts"}));
+  // The clip is played by watch itself in real time (--realtime), not sent over UDP: on a CI
+  // machine loaded by other tests, UDP delivery lost or corrupted frames and a corrupted start
+  // read as a fall (docs/watch.md, "Limits"); the stream path is tested by the alert test above.
+  // A queue as long as the run: nothing is skipped, so the verdicts do not depend on the load.
+  std::vector<std::string> args = {rig.clip, "--realtime", "--out", rig.out, "--http-port", std::to_string(rig.http_port),
+                                   "--webhook", hook.url(), "--mqtt", "127.0.0.1:" + std::to_string(rig.mqtt_port),
+                                   "--duration", "25", "--max-queue", "60", "--log-verdicts", "--quiet-events"};
+  ASSERT_TRUE(rig.watch.start(watch_argv(args), rig.tmp.file("watch.log")));
   ASSERT_TRUE(rig.watch.wait_exit(120)) << rig.watch_log();
   EXPECT_EQ(rig.watch.exit_code(), 0) << rig.watch_log();
   std::string alerts_seen;  // on a failure: the alerts and the abnormal verdicts behind them

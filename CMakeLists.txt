@@ -79,6 +79,9 @@ oad2d_module(pipeline DEPS oad2d_core oad2d_skeleton oad2d_motion oad2d_vision o
 # runtime modules above never link it (nor datasets/synth): scripts/check_deps.py.
 oad2d_module(train DEPS oad2d_core oad2d_skeleton oad2d_motion oad2d_datasets oad2d_eval
   oad2d_nn oad2d_tokens oad2d_language oad2d_trajectory oad2d_detect)
+# c10d's Gloo process group (nn/distributed.cpp): Debian's libtorch is built with it (its
+# CMake target defines USE_C10D_GLOO); the headers include Gloo's own (libgloo-dev).
+find_path(GLOO_INCLUDE_DIR gloo/algorithm.h REQUIRED)
 # Where core/model_dir.cpp looks for the models folders after $OAD2D_MODEL_DIR and ./models.
 set_property(SOURCE src/core/model_dir.cpp APPEND PROPERTY COMPILE_DEFINITIONS
   OAD2D_SOURCE_DIR="${CMAKE_SOURCE_DIR}" OAD2D_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}")

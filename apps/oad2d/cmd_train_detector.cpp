@@ -59,6 +59,7 @@ void add(CLI::App& app) {
   cmd->add_option("--width", t.visual.width, "Visual classifier channels")->capture_default_str();
   cmd->add_option("--pose-jitter", t.visual.pose_jitter, "Visual augmentation: posture offset (x std)")->capture_default_str();
   cmd->add_option("--noise", t.visual.noise, "Visual augmentation: noise (x std)")->capture_default_str();
+  cmd->add_option("--visual-dropout", t.visual.dropout, "Visual classifier dropout")->capture_default_str();
   cmd->add_option("--text-epochs", t.text.epochs, "Text classifier gradient steps")->capture_default_str();
   cmd->add_option("--l2", t.text.l2, "Text classifier L2 penalty")->capture_default_str();
   cmd->add_option("--seed", t.seed, "Seed (few-shot pool; the visual classifier's seed too)")->capture_default_str();

@@ -66,8 +66,8 @@ int window_class(const std::vector<int>& row_class, std::int64_t begin, std::int
 namespace visual_net {
 
 // Pads windows to the longest: (B, L, 263) and mask (B, L).
-std::pair<torch::Tensor, torch::Tensor> batch_of(const std::vector<torch::Tensor>& windows) {
-  std::int64_t L = 0;
+std::pair<torch::Tensor, torch::Tensor> batch_of(const std::vector<torch::Tensor>& windows, std::int64_t min_length) {
+  std::int64_t L = min_length;
   for (const auto& w : windows) L = std::max(L, w.size(0));
   auto x = torch::zeros({static_cast<std::int64_t>(windows.size()), L, motion::kFeatureDim});
   auto m = torch::zeros({static_cast<std::int64_t>(windows.size()), L});

@@ -58,8 +58,8 @@ struct NetImpl : torch::nn::Module {
 };
 TORCH_MODULE(Net);
 
-// Pads windows to the longest: (B, L, 263) and mask (B, L).
-std::pair<torch::Tensor, torch::Tensor> batch_of(const std::vector<torch::Tensor>& windows);
+// Pads windows to the longest (and to at least `min_length` rows): (B, L, 263) and mask (B, L).
+std::pair<torch::Tensor, torch::Tensor> batch_of(const std::vector<torch::Tensor>& windows, std::int64_t min_length = 0);
 // (T, 263) features as a float tensor (a copy); InputError for another shape.
 torch::Tensor to_tensor(const motion::Features& f);
 // The network's logits over windows, 64 at a time, without gradients.

@@ -155,17 +155,19 @@ QuantizerOutput QuantizerImpl::forward(const torch::Tensor& z) {
   const auto b = z.size(0), len = z.size(2);
   const auto x = z.permute({0, 2, 1}).reshape({b * len, -1});  // (N, d)
   const bool ema = cfg.quantizer == "ema";
+  // The whole batch's rows (all ranks') for the codebook's own updates.
+  const auto x_all = is_training() && gather_rows ? gather_rows(x.detach()) : x.detach();
   if (is_training()) {
     torch::NoGradGuard no_grad;
     if (initialized.item<std::uint8_t>() == 0) {
-      codebook.copy_(random_rows(x.detach(), cfg.codebook_size));
+      codebook.copy_(random_rows(x_all, cfg.codebook_size));
       code_sum.copy_(codebook);
       code_count.fill_(1.0);
       initialized.fill_(1);
     } else if (!ema && cfg.reset_dead_codes) {
       // "plain": reset codes that went unused (EMA count) before this step uses them.
       const auto dead = (code_count < cfg.dead_code_threshold).to(x.dtype()).unsqueeze(1);
-      const auto rows = random_rows(x.detach(), cfg.codebook_size);
+      const auto rows = random_rows(x_all, cfg.codebook_size);
       codebook.copy_((1 - dead) * codebook + dead * rows);
       code_count.copy_(torch::where(code_count < cfg.dead_code_threshold, torch::ones_like(code_count), code_count));
     }
@@ -177,14 +179,15 @@ QuantizerOutput QuantizerImpl::forward(const torch::Tensor& z) {
   out.codebook_loss = ema ? torch::zeros({}, x.options()) : F::mse_loss(x.detach(), e);
   torch::Tensor counts;
   if (is_training()) {
+    const auto idx_all = gather_rows ? nearest_code(x_all, codebook.detach()) : idx;
     if (ema) {
-      const auto rows = cfg.reset_dead_codes ? random_rows(x.detach(), cfg.codebook_size)
+      const auto rows = cfg.reset_dead_codes ? random_rows(x_all, cfg.codebook_size)
                                              : torch::zeros_like(codebook);
-      counts = ema_update(codebook, code_sum, code_count, x.detach(), idx, cfg.ema_decay,
+      counts = ema_update(codebook, code_sum, code_count, x_all, idx_all, cfg.ema_decay,
                           cfg.reset_dead_codes, cfg.dead_code_threshold, rows);
     } else {
       torch::NoGradGuard no_grad;
-      counts = torch::bincount(idx, {}, cfg.codebook_size).to(x.dtype());
+      counts = torch::bincount(idx_all, {}, cfg.codebook_size).to(x.dtype());
       code_count.mul_(cfg.ema_decay).add_(counts, 1.0 - cfg.ema_decay);
     }
   } else {

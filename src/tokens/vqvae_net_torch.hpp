@@ -7,6 +7,8 @@
 // codes (B, L) int64 with L = T / frames_per_token.
 #include <torch/torch.h>
 
+#include <functional>
+
 #include "oad2d/tokens/vqvae_config.hpp"
 
 namespace oad2d::tokens::detail {
@@ -78,6 +80,10 @@ struct QuantizerImpl : torch::nn::Module {
   torch::Tensor code_sum;     // (K, d) EMA of assigned sums ("ema")
   torch::Tensor code_count;   // (K,) EMA of assignment counts (both; dead-code detection)
   torch::Tensor initialized;  // () uint8
+  // Data-parallel training (nn/data_parallel_torch.hpp): the rows of the whole global batch
+  // from this rank's rows. When set, the codebook's initialisation, resets and EMA step use
+  // the whole batch on every rank, as one process would, so the codebooks stay identical.
+  std::function<torch::Tensor(const torch::Tensor&)> gather_rows;
 };
 TORCH_MODULE(Quantizer);
 

@@ -24,6 +24,7 @@
 #include "oad2d/motion/humanml3d_io.hpp"
 #include "oad2d/motion/windows.hpp"
 #include "oad2d/nn/checkpoint.hpp"
+#include "oad2d/nn/distributed.hpp"
 #include "oad2d/skeleton/joint_sets.hpp"
 #include "oad2d/train/detector_corpus.hpp"
 
@@ -265,8 +266,16 @@ nlohmann::json train_detector(const TrainDetectorTask& t) {
   const nlohmann::json window = {{"window_s", t.window_s}, {"stride_s", t.stride_s}, {"min_window_s", t.min_window_s}};
   const auto names = class_names();
   nlohmann::json result = nlohmann::json::object();
+  // Under torchrun's environment only the visual classifier is data-parallel; rank 0 alone
+  // trains the (seconds-long) text classifier and writes every file. The ranks join here so
+  // that the others wait for rank 0 in the first collective (OAD2D_DIST_TIMEOUT), not in the
+  // rendezvous (OAD2D_DIST_CONNECT_TIMEOUT).
+  const nn::DistEnv dist = nn::dist_env_from();
+  const bool writer = dist.rank == 0;
+  if (dist.distributed() && !t.visual_out.empty())
+    nn::join_run("train-detector", {{"data", t.data_dir}, {"train_clips", tr.clips.size()}, {"visual", t.visual.to_json()}});
 
-  if (!t.text_out.empty()) {
+  if (!t.text_out.empty() && writer) {
     const bool use_generated = t.descriptions != "reference";
     const bool m2t_present = fs::exists(fs::path(m2t_dir) / "model.pt");
     if (use_generated && !m2t_present)
@@ -375,6 +384,7 @@ nlohmann::json train_detector(const TrainDetectorTask& t) {
     nlohmann::json log;
     auto model = VisualClassifier::train(clips_of(tr), clips_of(va), names, abnormal_flags(), ds.mean(), ds.std(), cfg,
                                          t.progress, &log);
+    if (!writer) return result;
     std::vector<motion::Features> vw;
     for (const auto& w : va.windows) vw.push_back(motion::slice_frames(va.features[w.clip], {w.begin, w.end}));
     const auto vp = model.predict_proba(vw);

@@ -350,6 +350,7 @@ M2TTrainOutcome train_m2t(const M2TTrainTask& t) {
   if (!t.resume && nn::checkpoint_exists(fo.checkpoint_path))
     spdlog::warn("m2t: {} exists; starting afresh (pass --resume to continue it)", fo.checkpoint_path);
   const FitResult fit = fit_m2t(model, train, val, t.train, fo);
+  if (fit.rank != 0) return {nlohmann::json::object(), fit.resumed, false, fit.seconds};  // rank 0 writes the model
   write_file_atomic(log_path, fit.log.dump(2) + "\n");
 
   // Metrics on the held-out splits, then the model folder.
@@ -391,7 +392,8 @@ M2TTrainOutcome train_m2t(const M2TTrainTask& t) {
         {"steps", fit.log.empty() ? 0 : fit.log.back().value("step", 0)},
         {"epochs", fit.log.size()},
         {"threads", nn::torch_threads()},
-        {"resumed", fit.resumed}}},
+        {"resumed", fit.resumed},
+        {"distributed", fit.distributed}}},
       {"model_file", {{"bytes", mf.bytes}, {"crc32", mf.crc32}}},
       {"request", request},
       {"parameters", model.parameter_count()},

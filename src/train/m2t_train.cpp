@@ -12,6 +12,8 @@
 #include "oad2d/core/error.hpp"
 #include "oad2d/core/progress.hpp"
 #include "oad2d/language/m2t_net_torch.hpp"
+#include "oad2d/nn/data_parallel_torch.hpp"
+#include "oad2d/train/distributed_training.hpp"
 
 namespace oad2d::language {
 
@@ -228,7 +230,10 @@ FitResult fit_m2t(M2TModel& model, const std::vector<M2TSample>& train, const st
                               {"val_samples", val.size()},
                               {"data", options.resume_key}};
 
+  const train::TrainingRanks ranks = train::join_training("train-m2t", key, config.batch);
+  const bool writer = ranks.writes_files();
   FitResult result;
+  result.rank = ranks.rank;
   nn::TrainingState st;
   const bool have_ckpt = !options.checkpoint_path.empty() && nn::checkpoint_exists(options.checkpoint_path);
   if (options.resume && have_ckpt) {
@@ -245,6 +250,18 @@ FitResult fit_m2t(M2TModel& model, const std::vector<M2TSample>& train, const st
     st.rng.seed(config.seed);
     st.config = key;
   }
+  ranks.check_same_start(st, options.checkpoint_path);
+  // The data order comes from st.rng, equal on every rank; the torch generator only drives
+  // dropout, which should differ between ranks' shards: each rank > 0 gets a seed of its own.
+  const auto rank_seed = [&](int r) {
+    return config.seed + 1000003ULL * static_cast<std::uint64_t>(r) + static_cast<std::uint64_t>(st.step);
+  };
+  if (ranks.distributed()) {
+    if (ranks.rank > 0) torch::manual_seed(rank_seed(ranks.rank));
+    nlohmann::json seeds = nlohmann::json::array({result.resumed ? std::string("checkpoint") : std::to_string(config.seed)});
+    for (int r = 1; r < ranks.world; ++r) seeds.push_back(std::to_string(rank_seed(r)));
+    result.distributed = ranks.describe(seeds);
+  }
   const double seconds_before = st.extra.is_object() ? st.extra.value("seconds", 0.0) : 0.0;
 
   const auto n = static_cast<std::int64_t>(train.size());
@@ -252,7 +269,7 @@ FitResult fit_m2t(M2TModel& model, const std::vector<M2TSample>& train, const st
   const std::int64_t total_steps = batches_per_epoch * config.epochs;
   auto last_save = Clock::now();
   auto save = [&] {
-    if (options.checkpoint_path.empty()) return;
+    if (options.checkpoint_path.empty() || !writer) return;
     st.extra["seconds"] = seconds_before + seconds_since(started);
     nn::save_checkpoint(options.checkpoint_path, parts, st);
     last_save = Clock::now();
@@ -272,35 +289,56 @@ FitResult fit_m2t(M2TModel& model, const std::vector<M2TSample>& train, const st
     const auto epoch_started = Clock::now();
     ProgressBar bar("m2t epoch " + std::to_string(st.epoch + 1) + "/" + std::to_string(config.epochs),
                     st.batches_in_epoch, "batches");
-    if (!options.progress) bar.set_output(nullptr, false);
+    if (!options.progress || !writer) bar.set_output(nullptr, false);
     bar.set(st.batch_in_epoch);
     net->train();
     while (st.batch_in_epoch < st.batches_in_epoch) {
       const std::int64_t first = st.batch_in_epoch * config.batch;
       const std::int64_t last = std::min(n, first + config.batch);
+      // Every rank draws the augmentation of the whole global batch (st.rng stays equal on all)
+      // and keeps its shard.
+      const nn::Shard mine = ranks.shard(first, last);
       std::vector<std::vector<int>> codes;
       std::vector<const std::vector<int>*> words;
+      std::int64_t global_tokens = 0;
+      const auto max_words = static_cast<std::size_t>(mc.max_text_len - 1);
       for (std::int64_t i = first; i < last; ++i) {
         const auto& s = train[static_cast<std::size_t>(st.data_order[static_cast<std::size_t>(i)])];
-        codes.push_back(drop_tokens(s.codes, config.token_drop, mc.motion_codes, st.rng));
+        auto dropped = drop_tokens(s.codes, config.token_drop, mc.motion_codes, st.rng);
+        global_tokens += static_cast<std::int64_t>(std::min(s.words.size(), max_words)) + 1;  // as make_batch counts
+        if (i < mine.begin || i >= mine.end) continue;
+        codes.push_back(std::move(dropped));
         words.push_back(&s.words);
       }
-      Batch b = make_batch(model, codes, words);
       set_lr(opt, scheduled_lr(config, st.step, total_steps));
       opt.zero_grad();
-      auto logits = net->forward(b.motion, b.text_in);
-      auto loss = torch::nn::functional::cross_entropy(
-          logits.view({-1, logits.size(-1)}), b.target.view({-1}),
-          torch::nn::functional::CrossEntropyFuncOptions()
-              .ignore_index(Vocabulary::kPad)
-              .label_smoothing(config.label_smoothing));
-      loss.backward();
+      double l = 0;
+      std::int64_t step_tokens = 0;
+      if (mine.size() > 0) {
+        Batch b = make_batch(model, codes, words);
+        auto logits = net->forward(b.motion, b.text_in);
+        auto loss = torch::nn::functional::cross_entropy(
+            logits.view({-1, logits.size(-1)}), b.target.view({-1}),
+            torch::nn::functional::CrossEntropyFuncOptions()
+                .ignore_index(Vocabulary::kPad)
+                .label_smoothing(config.label_smoothing));
+        loss.backward();
+        l = loss.item<double>();
+        step_tokens = b.tokens;
+      }
+      if (ranks.distributed()) {
+        // The loss is a mean over target tokens: each rank weighs by its share of them.
+        nn::allreduce_gradients(*ranks.group, params, train::TrainingRanks::weight(step_tokens, global_tokens));
+        std::vector<double> sums = {l * static_cast<double>(step_tokens), static_cast<double>(step_tokens)};
+        ranks.group->allreduce_sum(sums, "summing the step's loss");
+        step_tokens = static_cast<std::int64_t>(sums[1]);
+        l = sums[1] > 0 ? sums[0] / sums[1] : 0.0;
+      }
       if (config.grad_clip > 0) torch::nn::utils::clip_grad_norm_(params, config.grad_clip);
       opt.step();
-      const double l = loss.item<double>();
       if (!std::isfinite(l)) throw Error("M2T training: loss became " + std::to_string(l) + " at step " + std::to_string(st.step));
-      st.epoch_sums["loss"] += l * static_cast<double>(b.tokens);
-      st.epoch_sums["tokens"] += static_cast<double>(b.tokens);
+      st.epoch_sums["loss"] += l * static_cast<double>(step_tokens);
+      st.epoch_sums["tokens"] += static_cast<double>(step_tokens);
       ++st.step;
       ++st.batch_in_epoch;
       ++result.steps;
@@ -317,7 +355,7 @@ FitResult fit_m2t(M2TModel& model, const std::vector<M2TSample>& train, const st
                           {"step", st.step},
                           {"lr", scheduled_lr(config, std::max<std::int64_t>(0, st.step - 1), total_steps)},
                           {"train_loss", st.epoch_sums["loss"] / std::max(1.0, st.epoch_sums["tokens"])}};
-    if (!val.empty()) {
+    if (!val.empty() && writer) {  // rank 0 evaluates; the others wait at the next step
       const EvalLoss e = evaluate_loss(model, val, config.batch);
       rec["val_loss"] = e.loss;
       rec["val_acc"] = e.accuracy;
@@ -326,7 +364,7 @@ FitResult fit_m2t(M2TModel& model, const std::vector<M2TSample>& train, const st
     st.log.push_back(rec);
     spdlog::info("m2t: epoch {}/{} train_loss {:.4f}{}", st.epoch + 1, config.epochs,
                  rec["train_loss"].get<double>(),
-                 val.empty() ? std::string()
+                 !rec.contains("val_loss") ? std::string()
                              : fmt::format(" val_loss {:.4f} val_acc {:.3f}", rec["val_loss"].get<double>(),
                                            rec["val_acc"].get<double>()));
     ++st.epoch;
@@ -335,7 +373,7 @@ FitResult fit_m2t(M2TModel& model, const std::vector<M2TSample>& train, const st
     st.epoch_sums.clear();
     st.finished = st.epoch >= config.epochs;
     save();
-    if (options.on_epoch) options.on_epoch(st.log);
+    if (options.on_epoch && writer) options.on_epoch(st.log);
   }
   net->eval();
   result.log = st.log;

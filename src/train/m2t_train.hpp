@@ -74,6 +74,8 @@ struct FitResult {
   std::int64_t steps = 0;
   double seconds = 0;        // wall time of this call
   double total_seconds = 0;  // including the runs it resumed
+  int rank = 0;              // under torchrun's environment: this process's rank (0 writes the files)
+  nlohmann::json distributed;  // null for one process, else {"world_size", "rank_seeds"}
 };
 
 // Trains `model` in place. UsageError for a bad config, an empty training set or a resume

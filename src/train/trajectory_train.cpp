@@ -22,6 +22,8 @@
 #include "oad2d/core/error.hpp"
 #include "oad2d/core/progress.hpp"
 #include "oad2d/nn/checkpoint.hpp"
+#include "oad2d/nn/data_parallel_torch.hpp"
+#include "oad2d/train/distributed_training.hpp"
 #include "oad2d/train/train_loop.hpp"
 #include "oad2d/train/trajectory_data.hpp"
 #include "oad2d/train/trajectory_train.hpp"
@@ -134,6 +136,10 @@ TrajectoryTrainResult train_trajectory(const TrajectoryTrainOptions& o) {
   // The output folder only once the data is known to be good (no partial outputs on bad input).
   fs::create_directories(o.out_dir);
 
+  const train::TrainingRanks ranks = train::join_training(
+      "train-trajectory", {{"config", config}, {"train_clips", train.size()}, {"train_frames", total_frames}}, o.batch);
+  const bool writer = ranks.writes_files();
+
   // ---- network ----
   torch::manual_seed(o.seed);
   detail::TrajectoryNet net(cfg);
@@ -164,6 +170,8 @@ TrajectoryTrainResult train_trajectory(const TrajectoryTrainOptions& o) {
     st.rng.seed(o.seed);
     st.config = config;
   }
+  ranks.check_same_start(st, ckpt);
+  if (ranks.distributed()) nn::broadcast_module(*ranks.group, *net);
 
   const std::int64_t W = o.window, B = o.batch;
   std::int64_t planned_batches = 0;
@@ -200,26 +208,11 @@ TrajectoryTrainResult train_trajectory(const TrajectoryTrainOptions& o) {
     }
     return static_cast<std::int64_t>((items.size() + B - 1) / B);
   };
-  hooks.train_step = [&](nn::TrainingState& s, std::int64_t b) {
-    net->train();
-    const std::int64_t n_items = static_cast<std::int64_t>(s.data_order.size() / 2);
-    const std::int64_t i0 = b * B, i1 = std::min(n_items, i0 + B);
-    const std::int64_t nb = i1 - i0;
-    std::vector<float> xs(nb * W * kInputDims), ys(nb * W * kEgoDims), hs(nb * W);
-    for (std::int64_t i = 0; i < nb; ++i) {
-      const auto& c = train[s.data_order[2 * (i0 + i)]];
-      const std::int64_t s0 = s.data_order[2 * (i0 + i) + 1];
-      std::copy_n(c.features.data() + s0 * kInputDims, W * kInputDims, xs.data() + i * W * kInputDims);
-      std::copy_n(c.targets.data() + s0 * kEgoDims, W * kEgoDims, ys.data() + i * W * kEgoDims);
-      for (std::int64_t t = 0; t < W; ++t) hs[i * W + t] = static_cast<float>(c.heading[s0 + t] - c.heading[s0]);
-    }
-    auto x = torch::from_blob(xs.data(), {nb, W, kInputDims}, torch::kFloat32).clone();
-    auto y = torch::from_blob(ys.data(), {nb, W, kEgoDims}, torch::kFloat32).clone();
-    auto h = torch::from_blob(hs.data(), {nb, W}, torch::kFloat32).clone();
-    x = (x - net->in_mean) / net->in_std;
-    if (o.pose_noise_m > 0) x = x + torch::randn_like(x) * noise_scale;
+  // The CVAE's losses on one (shard of a) batch, back-propagated; returns their values.
+  const auto losses_backward = [&](const torch::Tensor& x, const torch::Tensor& y, const torch::Tensor& h,
+                                   const torch::Tensor& eps) {
     const auto yn = (y - net->out_mean) / net->out_std;
-    const detail::CvaeOutput out = net->forward(x, yn);
+    const detail::CvaeOutput out = net->forward(x, yn, eps);
     const auto mse = [&](int from, int n) {
       return (out.y.narrow(2, from, n) - yn.narrow(2, from, n)).pow(2).mean();
     };
@@ -238,20 +231,57 @@ TrajectoryTrainResult train_trajectory(const TrajectoryTrainOptions& o) {
     const auto kl = detail::kl_divergence(out.q, out.p);
     const auto loss = o.w_translation * l_trans + o.w_height * l_height + o.w_orientation * l_orient +
                       o.w_heading * l_head + o.w_global * l_global + o.kl_weight * kl;
-    const double lr = s.step >= static_cast<std::int64_t>(0.7 * total_steps) ? o.lr * 0.3 : o.lr;
-    for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
-    opt.zero_grad();
     loss.backward();
-    torch::nn::utils::clip_grad_norm_(net->parameters(), 1.0);
-    opt.step();
     return nn::Metrics{{"loss", loss.item<double>()},       {"translation", l_trans.item<double>()},
                        {"height", l_height.item<double>()}, {"orientation", l_orient.item<double>()},
                        {"heading", l_head.item<double>()},  {"global_m", l_global.item<double>()},
-                       {"kl", kl.item<double>()},           {"lr", lr}};
+                       {"kl", kl.item<double>()}};
+  };
+  hooks.train_step = [&](nn::TrainingState& s, std::int64_t b) {
+    net->train();
+    const std::int64_t n_items = static_cast<std::int64_t>(s.data_order.size() / 2);
+    const std::int64_t g0 = b * B, g1 = std::min(n_items, g0 + B);
+    // This rank's part of the global batch [g0, g1); the random draws are made for the whole
+    // batch on every rank (one generator state everywhere) and each keeps its rows.
+    const nn::Shard mine = ranks.shard(g0, g1);
+    const std::int64_t i0 = mine.begin, nb = mine.size();
+    const auto my_rows = [&](const torch::Tensor& whole) { return whole.narrow(0, i0 - g0, nb); };
+    std::vector<float> xs(nb * W * kInputDims), ys(nb * W * kEgoDims), hs(nb * W);
+    for (std::int64_t i = 0; i < nb; ++i) {
+      const auto& c = train[s.data_order[2 * (i0 + i)]];
+      const std::int64_t s0 = s.data_order[2 * (i0 + i) + 1];
+      std::copy_n(c.features.data() + s0 * kInputDims, W * kInputDims, xs.data() + i * W * kInputDims);
+      std::copy_n(c.targets.data() + s0 * kEgoDims, W * kEgoDims, ys.data() + i * W * kEgoDims);
+      for (std::int64_t t = 0; t < W; ++t) hs[i * W + t] = static_cast<float>(c.heading[s0 + t] - c.heading[s0]);
+    }
+    auto x = torch::from_blob(xs.data(), {nb, W, kInputDims}, torch::kFloat32).clone();
+    auto y = torch::from_blob(ys.data(), {nb, W, kEgoDims}, torch::kFloat32).clone();
+    auto h = torch::from_blob(hs.data(), {nb, W}, torch::kFloat32).clone();
+    x = (x - net->in_mean) / net->in_std;
+    if (o.pose_noise_m > 0) x = x + my_rows(torch::randn({g1 - g0, W, kInputDims})) * noise_scale;
+    const auto eps = my_rows(torch::randn({g1 - g0, cfg.latent}));
+    const double lr = s.step >= static_cast<std::int64_t>(0.7 * total_steps) ? o.lr * 0.3 : o.lr;
+    for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+    opt.zero_grad();
+    // An epoch's last batch may hold fewer windows than there are ranks: an empty shard adds nothing.
+    nn::Metrics m;
+    if (nb > 0) m = losses_backward(x, y, h, eps);
+    const double weight = train::TrainingRanks::weight(nb, g1 - g0);
+    if (ranks.distributed()) {
+      nn::allreduce_gradients(*ranks.group, net->parameters(), weight);
+      if (nb == 0)
+        for (const char* k : {"loss", "translation", "height", "orientation", "heading", "global_m", "kl"}) m[k] = 0;
+      m = nn::reduce_metrics(*ranks.group, m, weight);
+    }
+    torch::nn::utils::clip_grad_norm_(net->parameters(), 1.0);
+    opt.step();
+    m["lr"] = lr;
+    return m;
   };
   TrajectoryModel model = TrajectoryTrainer::wrap(net, {{"format", "oad2d-trajectory"}, {"version", 1},
                                                         {"model", cfg.to_json()}, {"seed", o.seed}});
   hooks.end_epoch = [&](nn::TrainingState&, std::int64_t) {
+    if (!writer) return nlohmann::json::object();  // rank 0 evaluates; the others wait at the next step
     net->eval();
     TrajectoryEvalOptions eo;
     eo.split = "val";
@@ -260,14 +290,19 @@ TrajectoryTrainResult train_trajectory(const TrajectoryTrainOptions& o) {
     net->train();
     return nlohmann::json{{"val", v}};
   };
-  hooks.save = [&](const nn::TrainingState& s) { nn::save_checkpoint(ckpt, parts, s); };
+  if (writer) hooks.save = [&](const nn::TrainingState& s) { nn::save_checkpoint(ckpt, parts, s); };
   nn::TrainLoopOptions lo;
   lo.epochs = o.epochs;
   lo.label = "train-trajectory";
   lo.checkpoint_every_seconds = o.checkpoint_every_seconds;
-  lo.log_path = log_path;
-  lo.progress = o.progress;
+  if (writer) lo.log_path = log_path;
+  lo.progress = o.progress && writer;
   if (!st.finished) nn::run_train_loop(lo, hooks, st);
+  if (!writer) {  // rank 0 evaluates and writes the model folder
+    result.meta = {{"rank", ranks.rank}};
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    return result;
+  }
 
   // ---- final model ----
   net->eval();
@@ -289,6 +324,9 @@ TrajectoryTrainResult train_trajectory(const TrajectoryTrainOptions& o) {
                 {"train_clips", train.size()}, {"train_clips_used", usable}, {"train_frames", total_frames}}},
       {"metrics", metrics},
       {"training", {{"epochs", st.epoch}, {"steps", st.step}, {"last_run_seconds", seconds},
+                    {"distributed", ranks.distributed() ? ranks.describe(std::vector<std::uint64_t>(
+                                                              static_cast<std::size_t>(ranks.world), o.seed))
+                                                        : nlohmann::json()},
                     {"final_train", st.log.empty() ? nlohmann::json() : st.log.back().value("train", nlohmann::json())}}},
       {"command_line", o.command_line}};
   {

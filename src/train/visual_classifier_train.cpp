@@ -16,7 +16,9 @@
 #include "oad2d/core/progress.hpp"
 #include "oad2d/detect/visual_classifier_net_torch.hpp"
 #include "oad2d/nn/checkpoint.hpp"
+#include "oad2d/nn/data_parallel_torch.hpp"
 #include "oad2d/nn/runtime.hpp"
+#include "oad2d/train/distributed_training.hpp"
 
 namespace oad2d::detect {
 
@@ -95,13 +97,21 @@ VisualClassifier VisualClassifier::train(const std::vector<LabelledClip>& train_
   std::vector<std::int64_t> val_y;
   eval_windows(val_clips, c.window_rows, abnormal, val_x, val_y);
 
+  const train::TrainingRanks ranks = train::join_training(
+      "train-detector", {{"config", c.to_json()}, {"classes", classes}, {"train_clips", train_clips.size()}}, c.batch);
+  if (ranks.distributed()) {
+    nn::broadcast_module(*ranks.group, *net);
+    // With dropout each rank draws its own masks; without, every rank keeps the one generator
+    // state so that the noise of the global batch is drawn once and shared out exactly.
+    if (c.dropout > 0 && ranks.rank > 0) torch::manual_seed(c.seed + 1000003ULL * static_cast<std::uint64_t>(ranks.rank));
+  }
   torch::optim::AdamW opt(net->parameters(), torch::optim::AdamWOptions(c.lr).weight_decay(c.weight_decay));
   const std::size_t n = train_clips.size();
   const std::int64_t steps_per_epoch = static_cast<std::int64_t>((n + c.batch - 1) / c.batch);
   const std::int64_t total_steps = steps_per_epoch * c.epochs;
   std::int64_t step = 0;
   std::optional<ProgressBar> bar;
-  if (progress) bar.emplace("train visual", total_steps, "steps");
+  if (progress && ranks.writes_files()) bar.emplace("train visual", total_steps, "steps");
   nlohmann::json epochs = nlohmann::json::array();
   std::uniform_real_distribution<double> u01(0, 1);
   for (int epoch = 0; epoch < c.epochs; ++epoch) {
@@ -130,12 +140,23 @@ VisualClassifier VisualClassifier::train(const std::vector<LabelledClip>& train_
         xs.push_back(w);
         ys.push_back(window_class(cl.row_class, b, e, abnormal));
       }
-      auto [x, m] = batch_of(xs);
-      if (c.noise > 0) x = x + torch::randn_like(x) * (c.noise * net->std) * m.unsqueeze(2);
+      // Every rank drew the whole global batch's windows (one std::mt19937_64 everywhere) and
+      // keeps its shard, padded as the whole batch would be; the noise is drawn for the whole
+      // batch too and each rank takes its rows.
+      const std::int64_t global_n = static_cast<std::int64_t>(xs.size());
+      std::int64_t global_len = 0;
+      for (const auto& w : xs) global_len = std::max(global_len, w.size(0));
+      const nn::Shard mine = ranks.shard(0, global_n);
+      xs = std::vector<torch::Tensor>(xs.begin() + mine.begin, xs.begin() + mine.end);
+      ys = std::vector<std::int64_t>(ys.begin() + mine.begin, ys.begin() + mine.end);
+      const auto my_rows = [&](const torch::Tensor& whole) { return whole.narrow(0, mine.begin, mine.size()); };
+      auto [x, m] = batch_of(xs, global_len);
+      if (c.noise > 0)
+        x = x + my_rows(torch::randn({global_n, global_len, motion::kFeatureDim})) * (c.noise * net->std) * m.unsqueeze(2);
       if (c.pose_jitter > 0) {
         // One offset per window over ric_data and rot_data (4:193).
         auto off = torch::zeros({x.size(0), 1, motion::kFeatureDim});
-        off.narrow(2, motion::feature_layout::kRic, 189).copy_(torch::randn({x.size(0), 1, 189}));
+        off.narrow(2, motion::feature_layout::kRic, 189).copy_(my_rows(torch::randn({global_n, 1, 189})));
         x = x + off * (c.pose_jitter * net->std) * m.unsqueeze(2);
       }
       const auto y = torch::tensor(ys, torch::kLong);
@@ -143,13 +164,23 @@ VisualClassifier VisualClassifier::train(const std::vector<LabelledClip>& train_
       const double lr = c.lr * 0.5 * (1 + std::cos(M_PI * static_cast<double>(step) / total_steps));
       for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
       opt.zero_grad();
-      const auto logits = net->forward(x, m);
-      const auto loss = F::cross_entropy(logits, y);
-      loss.backward();
+      std::vector<double> sums = {0, 0, 0};
+      if (mine.size() > 0) {  // an epoch's last batch may hold fewer items than there are ranks
+        const auto logits = net->forward(x, m);
+        const auto loss = F::cross_entropy(logits, y);
+        loss.backward();
+        sums = {loss.item<double>() * static_cast<double>(ys.size()),
+                static_cast<double>((logits.argmax(1) == y).sum().item<std::int64_t>()),
+                static_cast<double>(ys.size())};
+      }
+      if (ranks.distributed()) {
+        nn::allreduce_gradients(*ranks.group, net->parameters(), train::TrainingRanks::weight(mine.size(), global_n));
+        ranks.group->allreduce_sum(sums, "summing the step's loss");
+      }
       opt.step();
-      loss_sum += loss.item<double>() * static_cast<double>(ys.size());
-      correct += (logits.argmax(1) == y).sum().item<std::int64_t>();
-      seen += static_cast<std::int64_t>(ys.size());
+      loss_sum += sums[0];
+      correct += static_cast<std::int64_t>(sums[1]);
+      seen += static_cast<std::int64_t>(sums[2]);
       ++step;
       if (bar) bar->set(step);
     }

@@ -12,9 +12,11 @@
 #include "oad2d/datasets/humanml3d_dataset.hpp"
 #include "oad2d/motion/humanml3d_features.hpp"
 #include "oad2d/nn/checkpoint.hpp"
+#include "oad2d/nn/data_parallel_torch.hpp"
 #include "oad2d/nn/runtime.hpp"
 #include "oad2d/tokens/vqvae.hpp"
 #include "oad2d/tokens/vqvae_net_torch.hpp"
+#include "oad2d/train/distributed_training.hpp"
 #include "oad2d/train/train_loop.hpp"
 #include "oad2d/train/vqvae_data.hpp"
 #include "oad2d/train/vqvae_train.hpp"
@@ -109,6 +111,7 @@ struct Trainer {
   std::unique_ptr<torch::optim::Optimizer> opt, disc_opt;
   nn::CheckpointParts parts;
   std::string ckpt_path;
+  train::TrainingRanks ranks;  // one process unless started under torchrun's environment
 
   explicit Trainer(const VqTrainOptions& opts) : o(opts), mc(opts.model), tc(opts.train) {}
 
@@ -150,10 +153,16 @@ struct Trainer {
       net->norm_std.copy_(torch::tensor(norm.std));
     }
     opt = make_optimizer(tc, net->parameters(), tc.lr);
+    if (ranks.distributed()) {
+      // Same seed, same weights; the broadcast only guards against a rank built differently.
+      nn::broadcast_module(*ranks.group, *net);
+      net->quantizer->gather_rows = [this](const torch::Tensor& x) { return nn::all_gather_rows(*ranks.group, x); };
+    }
     parts.modules = {{"vqvae", net.get()}};
     parts.optimizers = {{"vqvae", opt.get()}};
     if (gan_enabled()) {
       disc = detail::Discriminator(mc.input_dim, tc.disc_width);
+      if (ranks.distributed()) nn::broadcast_module(*ranks.group, *disc);
       disc_opt = std::make_unique<torch::optim::Adam>(
           disc->parameters(), torch::optim::AdamOptions(tc.disc_lr).betas({0.5, 0.9}));
       parts.modules.emplace_back("disc", disc.get());
@@ -171,7 +180,10 @@ struct Trainer {
   nn::Metrics train_step(nn::TrainingState& s, std::int64_t b) {
     const std::int64_t items = static_cast<std::int64_t>(s.data_order.size() / 2);
     const std::int64_t first = b * tc.batch, last = std::min(items, first + tc.batch);
-    const auto x = make_batch(train, s.data_order, first, last, tc.window, mc.input_dim);
+    // Every rank takes its part of the global batch; each item weighs the same in every loss.
+    const nn::Shard mine = ranks.shard(first, last);
+    const double weight = train::TrainingRanks::weight(mine.size(), last - first);
+    const auto x = make_batch(train, s.data_order, mine.begin, mine.end, tc.window, mc.input_dim);
     const double lr = scheduled_lr(tc, s.step, s.epoch);
     set_lr(*opt, lr);
 
@@ -189,6 +201,7 @@ struct Trainer {
     }
     opt->zero_grad();
     loss.backward();
+    if (ranks.distributed()) nn::allreduce_gradients(*ranks.group, net->parameters(), weight);
     double grad_norm = 0;
     if (tc.grad_clip > 0) grad_norm = torch::nn::utils::clip_grad_norm_(net->parameters(), tc.grad_clip);
     opt->step();
@@ -208,15 +221,22 @@ struct Trainer {
       const auto d_fake = disc->forward(out.recon.detach().permute({0, 2, 1}));
       const auto l_d = detail::discriminator_loss(tc.gan_loss, d_real, d_fake);
       l_d.backward();
+      if (ranks.distributed()) nn::allreduce_gradients(*ranks.group, disc->parameters(), weight);
       disc_opt->step();
       m["g_adv"] = l_adv.item<double>();
       m["d_loss"] = l_d.item<double>();
+    }
+    if (ranks.distributed()) {
+      const double lr_now = m["lr"];
+      m = nn::reduce_metrics(*ranks.group, m, weight);
+      m["lr"] = lr_now;
     }
     return m;
   }
 
   nlohmann::json end_epoch(nn::TrainingState& s, std::int64_t e) {
     nlohmann::json rec = {{"lr", scheduled_lr(tc, s.step, e)}};
+    if (!ranks.writes_files()) return rec;  // rank 0 evaluates; the others wait at the next step
     if (!eval.ids.empty()) rec["eval"] = evaluate(net, eval, norm, 0);
     if (rec.contains("eval"))
       spdlog::info("train-vqvae: epoch {}/{}: loss {:.4f}, {} MPJPE {:.1f} mm, usage {:.0f}%, perplexity {:.1f}",
@@ -282,6 +302,7 @@ VqTrainResult train_vqvae(const VqTrainOptions& o) {
   Trainer tr(o);
   tr.load_data();
   const nlohmann::json cfg = tr.run_config();
+  tr.ranks = train::join_training("train-vqvae", cfg, o.train.batch);
   VqTrainResult res;
   if (o.resume && !nn::checkpoint_exists((fs::path(o.out_dir) / "checkpoint.pt").string()) &&
       finished_with_config(o.out_dir, cfg, res.meta)) {
@@ -308,20 +329,27 @@ VqTrainResult train_vqvae(const VqTrainOptions& o) {
     st.rng.seed(o.train.seed);
     st.config = cfg;
   }
+  tr.ranks.check_same_start(st, tr.ckpt_path);
+  const bool writer = tr.ranks.writes_files();
 
   nn::TrainLoopOptions lo;
   lo.epochs = o.train.epochs;
   lo.label = "train-vqvae";
   lo.checkpoint_every_steps = o.checkpoint_every_steps;
   lo.checkpoint_every_seconds = o.checkpoint_every_seconds;
-  lo.log_path = (fs::path(o.out_dir) / "train_log.json").string();
-  lo.progress = o.progress;
+  if (writer) lo.log_path = (fs::path(o.out_dir) / "train_log.json").string();
+  lo.progress = o.progress && writer;
   nn::TrainLoopHooks h;
   h.begin_epoch = [&](nn::TrainingState& s) { return tr.begin_epoch(s); };
   h.train_step = [&](nn::TrainingState& s, std::int64_t b) { return tr.train_step(s, b); };
   h.end_epoch = [&](nn::TrainingState& s, std::int64_t e) { return tr.end_epoch(s, e); };
-  h.save = [&](const nn::TrainingState& s) { nn::save_checkpoint(tr.ckpt_path, tr.parts, s); };
+  if (writer) h.save = [&](const nn::TrainingState& s) { nn::save_checkpoint(tr.ckpt_path, tr.parts, s); };
   nn::run_train_loop(lo, h, st);
+  if (!writer) {  // rank 0 evaluates and writes the model folder
+    res.meta = {{"rank", tr.ranks.rank}};
+    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return res;
+  }
 
   // Final metrics on the evaluation and held-out test clips, then the model folder.
   nlohmann::json metrics = nlohmann::json::object();
@@ -347,6 +375,8 @@ VqTrainResult train_vqvae(const VqTrainOptions& o) {
         {"threads", nn::torch_threads()},
         {"seconds_this_run", std::round(seconds * 10) / 10},
         {"resumed", res.resumed}}},
+      // Every rank draws from the same seed: the codebook resets must be equal everywhere.
+      {"distributed", tr.ranks.describe(std::vector<std::uint64_t>(static_cast<std::size_t>(tr.ranks.world), o.train.seed))},
       {"command_line", o.command_line},
       {"run_config", cfg}};
   meta["data"]["train_clips"] = tr.train.ids.size();

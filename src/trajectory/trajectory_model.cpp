@@ -105,12 +105,12 @@ torch::Tensor TrajectoryNetImpl::decode(const torch::Tensor& ctx, const torch::T
   return dec3->forward(h);
 }
 
-CvaeOutput TrajectoryNetImpl::forward(const torch::Tensor& x, const torch::Tensor& y) {
+CvaeOutput TrajectoryNetImpl::forward(const torch::Tensor& x, const torch::Tensor& y, const torch::Tensor& eps) {
   const auto ctx = context(x);
   CvaeOutput o;
   o.q = encode(ctx, y);
   o.p = prior(ctx);
-  const auto z = o.q.mu + torch::randn_like(o.q.mu) * (0.5 * o.q.logvar).exp();
+  const auto z = o.q.mu + (eps.defined() ? eps : torch::randn_like(o.q.mu)) * (0.5 * o.q.logvar).exp();
   o.y = decode(ctx, z);
   return o;
 }

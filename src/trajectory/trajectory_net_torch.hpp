@@ -27,8 +27,9 @@ struct TrajectoryNetImpl : torch::nn::Module {
   Gaussian encode(const torch::Tensor& ctx, const torch::Tensor& y);  // q(z | y, ctx)
   Gaussian prior(const torch::Tensor& ctx);                        // p(z | ctx)
   torch::Tensor decode(const torch::Tensor& ctx, const torch::Tensor& z);  // (B,T,11)
-  // Training pass: z ~ q (reparameterised).
-  CvaeOutput forward(const torch::Tensor& x, const torch::Tensor& y);
+  // Training pass: z ~ q (reparameterised) with standard-normal `eps` (B, latent), drawn here
+  // when not given (data-parallel ranks pass their rows of the global batch's draw).
+  CvaeOutput forward(const torch::Tensor& x, const torch::Tensor& y, const torch::Tensor& eps = {});
   // Inference: z = prior mean, or a sample when `sample`.
   torch::Tensor infer(const torch::Tensor& x, bool sample);
 

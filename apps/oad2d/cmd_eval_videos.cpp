@@ -16,7 +16,9 @@
 #include "oad2d/core/logging.hpp"
 #include "oad2d/detect/classes.hpp"
 #include "oad2d/eval/video_benchmark.hpp"
+#include "oad2d/nn/distributed.hpp"
 #include "oad2d/nn/runtime.hpp"
+#include "oad2d/train/store_clip_queue.hpp"
 
 namespace {
 
@@ -37,7 +39,23 @@ void run(EvalVideosArgs& a) {
   o.threads_per_job = a.threads_per_job > 0 ? a.threads_per_job : std::max(1, oad2d::nn::policy_threads() / std::max(1, o.jobs));
   o.progress = oad2d::progress_enabled();
   o.mc_half = oad2d::detect::mc_half_names();
+  // Under torchrun's environment (scripts/launch.sh) the ranks share the clips; rank 0 writes
+  // the table (docs/distributed.md).
+  std::unique_ptr<oad2d::train::StoreClipQueue> queue;
+  if (oad2d::nn::dist_env_from().distributed()) {
+    const nlohmann::json key = {{"manifest", oad2d::eval::sha256_file(o.manifest)}, {"clips", o.clips_dir},
+                                {"analyze", o.analyze_args}, {"splits", o.only_splits}, {"rescore", o.rescore},
+                                {"reports", o.reports}};
+    queue = std::make_unique<oad2d::train::StoreClipQueue>(oad2d::nn::join_run("eval-videos", key),
+                                                          oad2d::train::lost_after_from_env());
+    o.queue = queue.get();
+  }
   const auto r = oad2d::eval::run_video_benchmark(o);
+  if (queue && queue->rank() != 0) {
+    std::cout << "rank " << queue->rank() << ": " << r.outcomes.size() << " clips (" << r.analysed << " analysed, "
+              << r.resumed << " resumed); rank 0 writes the table\n";
+    return;
+  }
   std::cout << oad2d::eval::benchmark_markdown(r.groups, {}, {}, "eval-videos: " + o.manifest)
             << oad2d::eval::paper_tables_markdown(r.json["paper_tables"]);
   std::cout << "\n" << r.outcomes.size() << " clips (" << r.analysed << " analysed, " << r.resumed << " resumed), "

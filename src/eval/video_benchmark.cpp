@@ -76,6 +76,15 @@ class Sha256 {
 
 Json read_json(const fs::path& path) { return Json::parse(read_file(path.string())); }
 
+std::string this_host() {
+  char buf[256] = {0};
+  if (gethostname(buf, sizeof buf - 1) != 0 || !buf[0]) return "localhost";
+  std::string h = buf;
+  for (char& c : h)
+    if (c == '/' || c == '@') c = '_';
+  return h;
+}
+
 std::string self_program() {
   std::error_code ec;
   const fs::path p = fs::read_symlink("/proc/self/exe", ec);
@@ -230,6 +239,7 @@ class BenchmarkRunner {
       : o_(o), program_(std::move(program)), name_(std::move(name)), fingerprint_(std::move(fingerprint)) {}
 
   std::vector<ClipOutcome> run(const std::vector<const VideoClip*>& clips) {
+    if (o_.queue) return run_shared(clips, *o_.queue);
     outcomes_.resize(clips.size());
     ProgressBar bar("eval-videos", static_cast<std::int64_t>(clips.size()), "clips");
     if (!o_.progress) bar.set_output(nullptr, false);
@@ -253,6 +263,104 @@ class BenchmarkRunner {
   int resumed() const { return resumed_; }
 
  private:
+  // Several ranks (video_benchmark.hpp, SharedClipQueue): this rank's workers claim clips until
+  // none is left; rank 0 then gathers the others' results, analysing itself any clip whose
+  // rank stopped. Ranks other than 0 return only their own clips' outcomes.
+  std::vector<ClipOutcome> run_shared(const std::vector<const VideoClip*>& clips, SharedClipQueue& q) {
+    const std::vector<std::size_t> order = longest_first(clips);
+    outcomes_.resize(clips.size());
+    std::vector<char> mine(clips.size(), 0);
+    TaskPool pool(std::max(1, o_.jobs));
+    pool.run(static_cast<std::size_t>(std::max(1, o_.jobs)), [&](std::size_t, int) {
+      while (!stop_) {
+        const auto p = q.claim(clips.size());
+        if (!p) break;
+        const std::size_t i = order[*p];
+        outcomes_[i] = judge_safely(*clips[i]);
+        mine[i] = 1;
+        q.post(*p, posted_form(outcomes_[i]));
+        log_clip(outcomes_[i], clips.size());
+      }
+    });
+    if (stop_) throw UsageError("eval-videos: analyze rejected its options: " + usage_error_);
+    if (q.rank() != 0) {
+      std::vector<ClipOutcome> own;
+      for (std::size_t i = 0; i < clips.size(); ++i)
+        if (mine[i]) own.push_back(outcomes_[i]);
+      return own;
+    }
+    for (std::size_t p = 0; p < clips.size(); ++p) {
+      const std::size_t i = order[p];
+      while (!mine[i]) {
+        if (const auto s = q.posted(p)) {
+          outcomes_[i] = from_posted(*clips[i], *s);
+          break;
+        }
+        if (q.claimer_lost(p)) {
+          spdlog::warn("eval-videos: the rank analysing {} stopped; rank 0 analyses it", clips[i]->id);
+          outcomes_[i] = judge_safely(*clips[i]);
+          q.post(p, posted_form(outcomes_[i]));
+          log_clip(outcomes_[i], clips.size());
+          break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+    }
+    return std::move(outcomes_);
+  }
+
+  // Claim order: the largest file first (its analysis takes longest), then manifest order.
+  static std::vector<std::size_t> longest_first(const std::vector<const VideoClip*>& clips) {
+    std::vector<std::uintmax_t> bytes;
+    for (const auto* c : clips) {
+      std::error_code ec;
+      const auto n = fs::file_size(c->path, ec);
+      bytes.push_back(ec ? 0 : n);
+    }
+    std::vector<std::size_t> order(clips.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return bytes[a] > bytes[b]; });
+    return order;
+  }
+
+  ClipOutcome judge_safely(const VideoClip& clip) {
+    try {
+      return judge(clip);
+    } catch (const std::exception& e) {
+      return failed_clip(clip, e.what());
+    }
+  }
+
+  // What a rank posts for a clip: the result analyze wrote (rank 0 scores it as its own) or why
+  // it failed; with the timing the table reports.
+  std::string posted_form(const ClipOutcome& o) const {
+    Json j = {{"resumed", o.resumed}, {"seconds", o.seconds}};
+    const fs::path result = fs::path(o_.out_dir) / "clips" / o.clip.id / "result.json";
+    if (o.status == ClipStatus::Failed) {
+      j["failed"] = o.reason;
+    } else {
+      try {
+        j["result"] = read_json(result);
+      } catch (const std::exception& e) {
+        j["failed"] = std::string("the result cannot be read back: ") + e.what();
+      }
+    }
+    return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  }
+
+  static ClipOutcome from_posted(const VideoClip& clip, const std::string& text) {
+    try {
+      const Json j = Json::parse(text);
+      ClipOutcome o = j.contains("failed") ? failed_clip(clip, j.at("failed").get<std::string>())
+                                           : score_clip(clip, j.at("result"));
+      o.resumed = j.value("resumed", false);
+      o.seconds = j.value("seconds", 0.0);
+      return o;
+    } catch (const std::exception& e) {
+      return failed_clip(clip, std::string("another rank's result is unreadable: ") + e.what());
+    }
+  }
+
   ClipOutcome judge(const VideoClip& clip) {
     const auto t0 = std::chrono::steady_clock::now();
     const fs::path dir = fs::path(o_.out_dir) / "clips" / clip.id;
@@ -299,7 +407,7 @@ class BenchmarkRunner {
   ClipOutcome analyse(const VideoClip& clip, const fs::path& dir, const std::string& key) {
     // A partial folder of this process only: one left by an interrupted run (whose analyze may
     // still be writing) is never reused.
-    const fs::path partial = dir.string() + ".partial." + std::to_string(getpid());
+    const fs::path partial = dir.string() + ".partial." + std::to_string(getpid()) + "@" + this_host();
     const std::string log = dir.string() + ".log";
     std::error_code ec;
     fs::remove_all(partial, ec);
@@ -357,14 +465,21 @@ class BenchmarkRunner {
   std::mutex mutex_;
 };
 
-// <id>.partial.<pid> folders of runs whose process is gone (killed, crashed): half results.
+// <id>.partial.<pid>@<host> folders of runs on this host whose process is gone (killed,
+// crashed): half results. Another host's are left alone: its pids mean nothing here (ranks on
+// several hosts may share the output folder).
 void remove_stale_partials(const fs::path& clips) {
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(clips, ec)) {
     const std::string name = e.path().filename().string();
     const auto at = name.rfind(".partial.");
     if (at == std::string::npos) continue;
-    const std::string pid = name.substr(at + std::strlen(".partial."));
+    std::string pid = name.substr(at + std::strlen(".partial."));
+    const auto host_at = pid.find('@');
+    if (host_at != std::string::npos) {
+      if (pid.substr(host_at + 1) != this_host()) continue;
+      pid.resize(host_at);
+    }
     if (pid.empty() || !std::all_of(pid.begin(), pid.end(), ::isdigit)) continue;
     if (fs::exists("/proc/" + pid)) continue;  // its run may still be going
     spdlog::info("eval-videos: removing {}, left by an interrupted run", e.path().string());
@@ -447,6 +562,7 @@ VideoBenchmarkResult run_video_benchmark(const VideoBenchmarkOptions& o) {
   }
   r.analysed = runner.analysed();
   r.resumed = runner.resumed();
+  if (o.queue && o.queue->rank() != 0) return r;  // rank 0 writes the table
   r.groups = score_table(r.outcomes, r.manifest.tag_columns);
   r.json = {{"format", "oad2d-eval-videos"}, {"version", 1}, {"oad2d_version", OAD2D_VERSION}, {"options", options_json(o)}};
   r.json["groups"] = nlohmann::ordered_json::array();

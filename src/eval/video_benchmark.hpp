@@ -24,7 +24,9 @@
 // signal; the next run resumes (a stale partial folder is removed).
 // With `rescore`, nothing is analysed: the results already in DIR are scored again (after a
 // change to the scoring or the manifest's event times), whatever program made them.
+#include <cstddef>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +36,27 @@
 #include "oad2d/eval/video_scoring.hpp"
 
 namespace oad2d::eval {
+
+// Several eval-videos processes (ranks) sharing one manifest (docs/distributed.md). Every rank
+// claims clips one at a time from a shared counter, longest file first, so that a long clip
+// starts early and no rank sits idle while another works through a queue of its own. A rank
+// posts what each of its clips gave (result.json or the failure); rank 0 gathers them into
+// the one table. A clip claimed by a rank that stops (its heartbeat ceases) is analysed by
+// rank 0; the table takes the first result posted for each clip, so nothing counts twice.
+// Implemented over c10d's TCPStore by the CLI (nn/distributed.hpp); eval stays torch-free.
+class SharedClipQueue {
+ public:
+  virtual ~SharedClipQueue() = default;
+  virtual int rank() const = 0;
+  virtual int world() const = 0;
+  // The next unclaimed position in [0, n) (the same claim order on every rank), marked as
+  // this rank's; nullopt when every clip is claimed.
+  virtual std::optional<std::size_t> claim(std::size_t n) = 0;
+  virtual void post(std::size_t position, const std::string& outcome) = 0;
+  virtual std::optional<std::string> posted(std::size_t position) = 0;
+  // The rank that claimed `position` has stopped: no heartbeat for the queue's timeout.
+  virtual bool claimer_lost(std::size_t position) = 0;
+};
 
 struct VideoBenchmarkOptions {
   std::string manifest, clips_dir, out_dir;
@@ -48,6 +71,7 @@ struct VideoBenchmarkOptions {
                                             // (no analysis; a clip without one is failed)
   std::vector<std::string> only_splits;     // run only these splits ("" = every clip)
   std::vector<std::string> mc_half;         // the MC-Half conditions of Table 2 / 4 (detect::mc_half_names())
+  SharedClipQueue* queue = nullptr;         // several ranks: share the clips (above); rank 0 writes the table
 };
 
 struct VideoBenchmarkResult {

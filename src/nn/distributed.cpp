@@ -154,15 +154,20 @@ struct ProcessGroup::Impl {
     for (int r = 0; r < env.world; ++r) keys.push_back(fmt::format("rank/{}", r));
     try {
       store->wait(keys, to_ms(env.connect_timeout_s));
-    } catch (const std::exception&) {
-      std::string missing;
-      for (int r = 0; r < env.world; ++r)
-        if (!store->check({keys[static_cast<std::size_t>(r)]})) missing += (missing.empty() ? "" : ", ") + std::to_string(r);
-      std::string hint;
-      if (store->check({"rank/0"})) {
-        const auto r0 = nlohmann::json::parse(string_of(store->get("rank/0")));
-        if (r0.value("world", 0) != env.world)
-          hint = fmt::format("; rank 0 was started with WORLD_SIZE={}, this rank with {}", r0.value("world", 0), env.world);
+    } catch (const std::exception& e) {
+      std::string missing, hint;
+      try {
+        for (int r = 0; r < env.world; ++r)
+          if (!store->check({keys[static_cast<std::size_t>(r)]})) missing += (missing.empty() ? "" : ", ") + std::to_string(r);
+        if (store->check({"rank/0"})) {
+          const auto r0 = nlohmann::json::parse(string_of(store->get("rank/0")));
+          if (r0.value("world", 0) != env.world)
+            hint = fmt::format("; rank 0 was started with WORLD_SIZE={}, this rank with {}", r0.value("world", 0), env.world);
+        }
+      } catch (const std::exception&) {
+        throw Error(fmt::format("distributed {}: rank 0's rendezvous went away while this rank waited ({}); it "
+                                "probably refused the run's set-up (WORLD_SIZE, configuration): see its log",
+                                who(), first_line(e.what())));
       }
       throw Error(fmt::format("distributed {}: rank(s) {} did not arrive within {} s (OAD2D_DIST_CONNECT_TIMEOUT){}",
                               who(), missing.empty() ? "?" : missing, env.connect_timeout_s, hint));

@@ -253,6 +253,7 @@ class ChildProcess {
   }
   bool running() const { return pid_ > 0; }
   int exit_code() const { return exit_code_; }
+  pid_t pid() const { return pid_; }
 
  private:
   pid_t pid_ = -1;

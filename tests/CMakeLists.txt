@@ -47,7 +47,7 @@ oad2d_test(pipeline LIBS oad2d_pipeline oad2d_synth oad2d_eval)
 oad2d_test(cli LIBS oad2d_core)
 # Several ranks on loopback: c10d groups in threads, and the CLI's trainers and eval-videos
 # under scripts/launch.sh.
-oad2d_test(distributed LIBS oad2d_nn oad2d_train)
+oad2d_test(distributed LIBS oad2d_nn oad2d_tokens oad2d_train)
 # Suites with CLI tests need the binary built first.
 foreach(suite test_cli test_motion test_datasets test_synth test_vision test_tokens test_language
     test_trajectory test_detect test_lift test_pipeline test_distributed)

@@ -29,6 +29,9 @@ inline constexpr std::int64_t kGradientBucketBytes = 25 << 20;
 // only counts as zero there. Returns the bytes this rank sent (for docs/distributed.md).
 std::int64_t allreduce_gradients(ProcessGroup& group, const std::vector<torch::Tensor>& params, double weight);
 
+// t ← Σ_ranks t, in place (any dtype Gloo sums).
+void allreduce_sum(ProcessGroup& group, torch::Tensor& t);
+
 // Rows of every rank's `local` (same shape but dim 0), concatenated in rank order: the global
 // batch's rows when each rank holds its shard.
 torch::Tensor all_gather_rows(ProcessGroup& group, const torch::Tensor& local);

@@ -73,6 +73,9 @@ DistEnv dist_env_from(const std::function<const char*(const char*)>& getenv_fn) 
   if (const char* l = get("LOCAL_RANK")) e.local_rank = static_cast<int>(parse_whole("LOCAL_RANK", l, 0, 65535));
   if (const char* t = get("OAD2D_DIST_CONNECT_TIMEOUT")) e.connect_timeout_s = parse_seconds("OAD2D_DIST_CONNECT_TIMEOUT", t);
   if (const char* t = get("OAD2D_DIST_TIMEOUT")) e.op_timeout_s = parse_seconds("OAD2D_DIST_TIMEOUT", t);
+  if (const char* a = get("TORCHELASTIC_USE_AGENT_STORE")) e.agent_store = std::string(a) == "True" || std::string(a) == "1";
+  if (const char* c = get("TORCHELASTIC_RESTART_COUNT"))
+    e.restart = static_cast<int>(parse_whole("TORCHELASTIC_RESTART_COUNT", c, 0, 1 << 30));
   if (e.rank >= e.world)
     throw UsageError(fmt::format("RANK={} is not below WORLD_SIZE={} (ranks are 0 .. WORLD_SIZE-1)", e.rank, e.world));
   if (!e.distributed()) return e;
@@ -124,16 +127,16 @@ struct ProcessGroup::Impl {
   void connect_store() {
     c10d::TCPStoreOptions o;
     o.port = static_cast<std::uint16_t>(env.master_port);
-    o.isServer = env.rank == 0;
+    o.isServer = env.rank == 0 && !env.agent_store;
     o.numWorkers = static_cast<std::size_t>(env.world);
     o.waitWorkers = false;  // rendezvous() waits, and names who is missing
     o.timeout = to_ms(env.connect_timeout_s);
     try {
       store = c10::make_intrusive<c10d::PrefixStore>(
-          "oad2d", c10::make_intrusive<c10d::TCPStore>(env.master_addr, o));
+          "oad2d/" + std::to_string(env.restart), c10::make_intrusive<c10d::TCPStore>(env.master_addr, o));
     } catch (const std::exception& e) {
       const std::string why = first_line(e.what());
-      if (env.rank == 0)
+      if (o.isServer)
         throw Error(fmt::format("distributed {}: cannot serve the rendezvous on port {} (MASTER_PORT): {} — "
                                 "is the port in use? pick a free one",
                                 who(), env.master_port, why));
@@ -300,44 +303,37 @@ std::shared_ptr<ProcessGroup> join_run(const std::string& job, const nlohmann::j
 std::int64_t allreduce_gradients(ProcessGroup& group, const std::vector<torch::Tensor>& params, double weight) {
   auto& impl = group.impl();
   torch::NoGradGuard no_grad;
-  // Which gradients exist anywhere: a parameter no rank touched stays without one.
-  auto defined = torch::zeros({static_cast<std::int64_t>(params.size())}, torch::kInt32);
-  for (std::size_t i = 0; i < params.size(); ++i) defined[static_cast<std::int64_t>(i)] = params[i].grad().defined() ? 1 : 0;
-  {
-    std::vector<at::Tensor> ts = {defined};
-    std::vector<c10::intrusive_ptr<c10d::Work>> w;
-    impl.guarded("the gradient allreduce", [&] {
-      w.push_back(impl.gloo->allreduce(ts));
-      return 0;
-    });
-    impl.wait_all(w, "the gradient allreduce");
-  }
+  if (params.empty()) return 0;
+  // Every parameter travels (zeros where this rank has no gradient), and a flag per parameter
+  // rides at the end of the last bucket: one round trip tells which gradients exist anywhere.
+  const auto options = params.front().options().requires_grad(false);
   std::vector<torch::Tensor> grads;
+  auto defined = torch::zeros({static_cast<std::int64_t>(params.size())}, options);
   for (std::size_t i = 0; i < params.size(); ++i) {
-    if (defined[static_cast<std::int64_t>(i)].item<int>() == 0) continue;
-    auto p = params[i];
-    if (!p.grad().defined()) p.mutable_grad() = torch::zeros_like(p);
-    grads.push_back(p.grad());
+    const bool has = params[i].grad().defined();
+    defined[static_cast<std::int64_t>(i)] = has ? 1.0 : 0.0;
+    grads.push_back(has ? params[i].grad() : torch::zeros_like(params[i], options));
   }
-  // Buckets of whole tensors, flattened, scaled, reduced together.
-  std::vector<std::vector<torch::Tensor>> buckets;
+  std::vector<std::vector<std::size_t>> buckets;
   std::int64_t bucket_bytes = kGradientBucketBytes, sent = 0;
-  for (const auto& g : grads) {
-    const std::int64_t bytes = g.numel() * static_cast<std::int64_t>(g.element_size());
+  for (std::size_t i = 0; i < grads.size(); ++i) {
+    const std::int64_t bytes = grads[i].numel() * static_cast<std::int64_t>(grads[i].element_size());
     if (buckets.empty() || bucket_bytes + bytes > kGradientBucketBytes) {
       buckets.emplace_back();
       bucket_bytes = 0;
     }
-    buckets.back().push_back(g);
+    buckets.back().push_back(i);
     bucket_bytes += bytes;
     sent += bytes;
   }
   std::vector<torch::Tensor> flats;
   std::vector<c10::intrusive_ptr<c10d::Work>> works;
-  for (const auto& b : buckets) {
+  for (std::size_t k = 0; k < buckets.size(); ++k) {
     std::vector<torch::Tensor> parts;
-    for (const auto& g : b) parts.push_back(g.reshape({-1}));
-    flats.push_back(torch::cat(parts).mul_(weight));
+    for (const std::size_t i : buckets[k]) parts.push_back(grads[i].reshape({-1}));
+    auto flat = torch::cat(parts).mul_(weight);
+    if (k + 1 == buckets.size()) flat = torch::cat({flat, defined});
+    flats.push_back(flat);
     std::vector<at::Tensor> ts = {flats.back()};
     impl.guarded("the gradient allreduce", [&] {
       works.push_back(impl.gloo->allreduce(ts));
@@ -345,14 +341,33 @@ std::int64_t allreduce_gradients(ProcessGroup& group, const std::vector<torch::T
     });
   }
   impl.wait_all(works, "the gradient allreduce");
+  const auto anywhere = flats.back().narrow(0, flats.back().numel() - defined.numel(), defined.numel());
   for (std::size_t k = 0; k < buckets.size(); ++k) {
     std::int64_t off = 0;
-    for (auto& g : buckets[k]) {
-      g.copy_(flats[k].narrow(0, off, g.numel()).view_as(g));
-      off += g.numel();
+    for (const std::size_t i : buckets[k]) {
+      const std::int64_t numel = grads[i].numel();
+      if (anywhere[static_cast<std::int64_t>(i)].item<double>() > 0) {
+        auto p = params[i];
+        if (!p.grad().defined()) p.mutable_grad() = grads[i];
+        p.grad().copy_(flats[k].narrow(0, off, numel).view_as(p));
+      }
+      off += numel;
     }
   }
-  return sent;
+  return sent + defined.numel() * static_cast<std::int64_t>(defined.element_size());
+}
+
+void allreduce_sum(ProcessGroup& group, torch::Tensor& t) {
+  auto& impl = group.impl();
+  torch::NoGradGuard no_grad;
+  if (!t.is_contiguous()) t = t.contiguous();
+  std::vector<at::Tensor> ts = {t};
+  std::vector<c10::intrusive_ptr<c10d::Work>> works;
+  impl.guarded("summing a tensor", [&] {
+    works.push_back(impl.gloo->allreduce(ts));
+    return 0;
+  });
+  impl.wait_all(works, "summing a tensor");
 }
 
 torch::Tensor all_gather_rows(ProcessGroup& group, const torch::Tensor& local) {

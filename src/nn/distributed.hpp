@@ -19,6 +19,8 @@
 //     seconds (default 1800: one collective may wait that long for a slow peer, e.g. while
 //     rank 0 evaluates).
 // Every failure is an oad2d::Error naming this rank and what was being done.
+// torchrun itself (python3 -m torch.distributed.run --no_python oad2d ...) sets the same
+// variables and serves the store from its agent (DistEnv::agent_store).
 //
 //   auto group = oad2d::nn::join_run("train-vqvae", run_config);   // nullptr: one process
 //   if (group) { ... group->rank() ... group->allreduce_sum(values) ... }
@@ -41,6 +43,11 @@ struct DistEnv {
   int master_port = 29500;
   double connect_timeout_s = 120;  // OAD2D_DIST_CONNECT_TIMEOUT
   double op_timeout_s = 1800;      // OAD2D_DIST_TIMEOUT
+  // Under torchrun (TORCHELASTIC_USE_AGENT_STORE=True) its agent already serves the store on
+  // MASTER_PORT: rank 0 connects to it like every other rank. TORCHELASTIC_RESTART_COUNT
+  // keeps a restarted group's keys apart from those of the attempt before.
+  bool agent_store = false;
+  int restart = 0;
   bool distributed() const { return world > 1; }
 };
 

@@ -24,25 +24,34 @@ double perplexity_of_counts(const torch::Tensor& counts) {
   return std::exp(h);
 }
 
+std::pair<torch::Tensor, torch::Tensor> code_statistics(const torch::Tensor& x, const torch::Tensor& idx, std::int64_t k) {
+  torch::NoGradGuard no_grad;
+  const auto onehot = torch::zeros({k, x.size(0)}, x.options());
+  onehot.scatter_(0, idx.view({1, -1}), 1.0);
+  return {torch::matmul(onehot, x), onehot.sum(1)};  // (K, d), (K,)
+}
+
 torch::Tensor ema_update(torch::Tensor& codebook, torch::Tensor& code_sum, torch::Tensor& code_count,
                          const torch::Tensor& x, const torch::Tensor& idx, double decay, bool reset,
                          double threshold, const torch::Tensor& rand_rows) {
+  const auto [batch_sum, batch_count] = code_statistics(x, idx, codebook.size(0));
+  ema_apply(codebook, code_sum, code_count, batch_sum, batch_count, decay, reset, threshold, rand_rows);
+  return batch_count;
+}
+
+void ema_apply(torch::Tensor& codebook, torch::Tensor& code_sum, torch::Tensor& code_count,
+               const torch::Tensor& batch_sum, const torch::Tensor& batch_count, double decay, bool reset,
+               double threshold, const torch::Tensor& rand_rows) {
   torch::NoGradGuard no_grad;
-  const auto k = codebook.size(0);
-  const auto onehot = torch::zeros({k, x.size(0)}, x.options());
-  onehot.scatter_(0, idx.view({1, -1}), 1.0);
-  const auto batch_sum = torch::matmul(onehot, x);  // (K, d)
-  const auto batch_count = onehot.sum(1);           // (K,)
   code_sum.mul_(decay).add_(batch_sum, 1.0 - decay);
   code_count.mul_(decay).add_(batch_count, 1.0 - decay);
   const auto updated = code_sum / code_count.clamp_min(1e-12).unsqueeze(1);
   if (reset) {
-    const auto alive = (code_count >= threshold).to(x.dtype()).unsqueeze(1);
+    const auto alive = (code_count >= threshold).to(codebook.dtype()).unsqueeze(1);
     codebook.copy_(alive * updated + (1 - alive) * rand_rows);
   } else {
     codebook.copy_(updated);
   }
-  return batch_count;
 }
 
 torch::Tensor random_rows(const torch::Tensor& x, std::int64_t k) {
@@ -55,6 +64,35 @@ torch::Tensor random_rows(const torch::Tensor& x, std::int64_t k) {
     out = out + torch::randn_like(out) * sd;
   }
   return out.index_select(0, torch::randperm(out.size(0), torch::kLong).narrow(0, 0, k)).clone();
+}
+
+torch::Tensor random_rows_of_ranks(const torch::Tensor& x, std::int64_t k, const QuantizerRanks& ranks,
+                                   torch::Tensor* extra, c10::optional<at::Generator> generator) {
+  torch::NoGradGuard no_grad;
+  const std::int64_t n = ranks.global_rows, d = x.size(1);
+  // The draws of random_rows() on the whole batch, in its order: noise (when tiling), then the permutation.
+  torch::Tensor noise, source;
+  std::int64_t pool = n;
+  if (n < k) {
+    pool = (k + n - 1) / n * n;
+    noise = torch::randn({pool, d}, generator, x.options()) * (0.01 / std::sqrt(static_cast<double>(d)));
+  }
+  const auto pick = torch::randperm(pool, generator, torch::kLong).narrow(0, 0, k);
+  source = pick.remainder(n);  // row j of the tiled batch is row j mod n
+  auto rows = torch::zeros({k, d}, x.options());
+  const auto mine = (source >= ranks.first_row) & (source < ranks.first_row + x.size(0));
+  const auto at = mine.nonzero().squeeze(1);
+  rows.index_copy_(0, at, x.index_select(0, source.index_select(0, at) - ranks.first_row));
+  if (extra) {
+    auto both = torch::cat({rows, *extra}, 1);
+    ranks.sum(both);
+    rows = both.narrow(1, 0, d).contiguous();
+    *extra = both.narrow(1, d, extra->size(1)).contiguous();
+  } else {
+    ranks.sum(rows);
+  }
+  if (noise.defined()) rows = rows + noise.index_select(0, pick);
+  return rows;
 }
 
 torch::Tensor pad_to_multiple(const torch::Tensor& x, std::int64_t multiple) {
@@ -155,19 +193,20 @@ QuantizerOutput QuantizerImpl::forward(const torch::Tensor& z) {
   const auto b = z.size(0), len = z.size(2);
   const auto x = z.permute({0, 2, 1}).reshape({b * len, -1});  // (N, d)
   const bool ema = cfg.quantizer == "ema";
-  // The whole batch's rows (all ranks') for the codebook's own updates.
-  const auto x_all = is_training() && gather_rows ? gather_rows(x.detach()) : x.detach();
+  const auto draw_rows = [&] {
+    return ranks ? random_rows_of_ranks(x.detach(), cfg.codebook_size, *ranks) : random_rows(x.detach(), cfg.codebook_size);
+  };
   if (is_training()) {
     torch::NoGradGuard no_grad;
     if (initialized.item<std::uint8_t>() == 0) {
-      codebook.copy_(random_rows(x_all, cfg.codebook_size));
+      codebook.copy_(draw_rows());
       code_sum.copy_(codebook);
       code_count.fill_(1.0);
       initialized.fill_(1);
     } else if (!ema && cfg.reset_dead_codes) {
       // "plain": reset codes that went unused (EMA count) before this step uses them.
       const auto dead = (code_count < cfg.dead_code_threshold).to(x.dtype()).unsqueeze(1);
-      const auto rows = random_rows(x_all, cfg.codebook_size);
+      const auto rows = draw_rows();
       codebook.copy_((1 - dead) * codebook + dead * rows);
       code_count.copy_(torch::where(code_count < cfg.dead_code_threshold, torch::ones_like(code_count), code_count));
     }
@@ -179,15 +218,29 @@ QuantizerOutput QuantizerImpl::forward(const torch::Tensor& z) {
   out.codebook_loss = ema ? torch::zeros({}, x.options()) : F::mse_loss(x.detach(), e);
   torch::Tensor counts;
   if (is_training()) {
-    const auto idx_all = gather_rows ? nearest_code(x_all, codebook.detach()) : idx;
-    if (ema) {
-      const auto rows = cfg.reset_dead_codes ? random_rows(x_all, cfg.codebook_size)
+    if (ema && ranks) {
+      // The whole batch's statistics and reset rows, in one exchange.
+      auto [batch_sum, batch_count] = code_statistics(x.detach(), idx, cfg.codebook_size);
+      auto stats = torch::cat({batch_sum, batch_count.unsqueeze(1)}, 1);
+      torch::Tensor rows;
+      if (cfg.reset_dead_codes) {
+        rows = random_rows_of_ranks(x.detach(), cfg.codebook_size, *ranks, &stats);
+      } else {
+        ranks->sum(stats);
+        rows = torch::zeros_like(codebook);
+      }
+      counts = stats.select(1, stats.size(1) - 1).contiguous();
+      ema_apply(codebook, code_sum, code_count, stats.narrow(1, 0, stats.size(1) - 1), counts, cfg.ema_decay,
+                cfg.reset_dead_codes, cfg.dead_code_threshold, rows);
+    } else if (ema) {
+      const auto rows = cfg.reset_dead_codes ? random_rows(x.detach(), cfg.codebook_size)
                                              : torch::zeros_like(codebook);
-      counts = ema_update(codebook, code_sum, code_count, x_all, idx_all, cfg.ema_decay,
+      counts = ema_update(codebook, code_sum, code_count, x.detach(), idx, cfg.ema_decay,
                           cfg.reset_dead_codes, cfg.dead_code_threshold, rows);
     } else {
       torch::NoGradGuard no_grad;
-      counts = torch::bincount(idx_all, {}, cfg.codebook_size).to(x.dtype());
+      counts = torch::bincount(idx, {}, cfg.codebook_size).to(x.dtype());
+      if (ranks) ranks->sum(counts);
       code_count.mul_(cfg.ema_decay).add_(counts, 1.0 - cfg.ema_decay);
     }
   } else {

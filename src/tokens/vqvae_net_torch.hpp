@@ -8,6 +8,8 @@
 #include <torch/torch.h>
 
 #include <functional>
+#include <optional>
+#include <utility>
 
 #include "oad2d/tokens/vqvae_config.hpp"
 
@@ -31,11 +33,34 @@ double perplexity_of_counts(const torch::Tensor& counts);
 torch::Tensor ema_update(torch::Tensor& codebook, torch::Tensor& code_sum, torch::Tensor& code_count,
                          const torch::Tensor& x, const torch::Tensor& idx, double decay, bool reset,
                          double threshold, const torch::Tensor& random_rows);
+// The two halves of ema_update: the batch's per-code sums Σ x_i (K,d) and counts (K,) ...
+std::pair<torch::Tensor, torch::Tensor> code_statistics(const torch::Tensor& x, const torch::Tensor& idx, std::int64_t k);
+// ... and the update from them (what data-parallel ranks do after summing the statistics).
+void ema_apply(torch::Tensor& codebook, torch::Tensor& code_sum, torch::Tensor& code_count,
+               const torch::Tensor& batch_sum, const torch::Tensor& batch_count, double decay, bool reset,
+               double threshold, const torch::Tensor& random_rows);
 
 // K rows drawn from x (N,d) for initialisation / reset: x repeated up to ≥ K rows with
 // N(0, (0.01/√d)²) noise when N < K (T2M-GPT's _tile), then a random permutation's first K.
 // Uses the torch default generator.
 torch::Tensor random_rows(const torch::Tensor& x, std::int64_t k);
+
+// Data-parallel training (nn/data_parallel_torch.hpp): this rank holds rows
+// [first_row, first_row + N) of a global batch of global_rows rows; `sum` adds a tensor over
+// the ranks in place. With it the quantiser's own updates (initialisation, resets, EMA) see the
+// whole batch on every rank, as one process would, and the codebooks stay identical.
+struct QuantizerRanks {
+  std::function<void(torch::Tensor&)> sum;
+  std::int64_t first_row = 0, global_rows = 0;
+};
+
+// random_rows() of the global batch, drawn identically on every rank from the same generator:
+// each rank contributes the chosen rows it holds (zeros elsewhere), then `ranks.sum`. The
+// same rows and noise as random_rows(whole batch, k) in one process. `extra` (K, m) is summed
+// in the same collective (the EMA statistics), so one step costs one exchange.
+// `generator`: torch's default one unless given (tests give each rank its own).
+torch::Tensor random_rows_of_ranks(const torch::Tensor& x, std::int64_t k, const QuantizerRanks& ranks,
+                                   torch::Tensor* extra = nullptr, c10::optional<at::Generator> generator = c10::nullopt);
 
 // ---- modules ------------------------------------------------------------------------------------
 
@@ -80,10 +105,7 @@ struct QuantizerImpl : torch::nn::Module {
   torch::Tensor code_sum;     // (K, d) EMA of assigned sums ("ema")
   torch::Tensor code_count;   // (K,) EMA of assignment counts (both; dead-code detection)
   torch::Tensor initialized;  // () uint8
-  // Data-parallel training (nn/data_parallel_torch.hpp): the rows of the whole global batch
-  // from this rank's rows. When set, the codebook's initialisation, resets and EMA step use
-  // the whole batch on every rank, as one process would, so the codebooks stay identical.
-  std::function<torch::Tensor(const torch::Tensor&)> gather_rows;
+  std::optional<QuantizerRanks> ranks;  // set, per step, by a data-parallel trainer
 };
 TORCH_MODULE(Quantizer);
 

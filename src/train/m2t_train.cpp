@@ -292,7 +292,9 @@ FitResult fit_m2t(M2TModel& model, const std::vector<M2TSample>& train, const st
     if (!options.progress || !writer) bar.set_output(nullptr, false);
     bar.set(st.batch_in_epoch);
     net->train();
+    double step_seconds = 0;  // the steps alone, without evaluation and checkpoints
     while (st.batch_in_epoch < st.batches_in_epoch) {
+      const auto step_start = Clock::now();
       const std::int64_t first = st.batch_in_epoch * config.batch;
       const std::int64_t last = std::min(n, first + config.batch);
       // Every rank draws the augmentation of the whole global batch (st.rng stays equal on all)
@@ -339,6 +341,7 @@ FitResult fit_m2t(M2TModel& model, const std::vector<M2TSample>& train, const st
       if (!std::isfinite(l)) throw Error("M2T training: loss became " + std::to_string(l) + " at step " + std::to_string(st.step));
       st.epoch_sums["loss"] += l * static_cast<double>(step_tokens);
       st.epoch_sums["tokens"] += static_cast<double>(step_tokens);
+      step_seconds += seconds_since(step_start);
       ++st.step;
       ++st.batch_in_epoch;
       ++result.steps;
@@ -361,6 +364,7 @@ FitResult fit_m2t(M2TModel& model, const std::vector<M2TSample>& train, const st
       rec["val_acc"] = e.accuracy;
     }
     rec["seconds"] = seconds_since(epoch_started);
+    rec["train_seconds"] = step_seconds;
     st.log.push_back(rec);
     spdlog::info("m2t: epoch {}/{} train_loss {:.4f}{}", st.epoch + 1, config.epochs,
                  rec["train_loss"].get<double>(),

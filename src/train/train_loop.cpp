@@ -62,8 +62,11 @@ void run_train_loop(const TrainLoopOptions& o, const TrainLoopHooks& h, Training
       const std::int64_t total = s.batches_in_epoch * (o.epochs - s.epoch) - s.batch_in_epoch;
       bar = std::make_unique<ProgressBar>(o.label, total, "batches");
     }
+    double step_seconds = 0;  // the steps alone, without evaluation and checkpoints
     for (; s.batch_in_epoch < s.batches_in_epoch;) {
+      const auto step_start = Clock::now();
       const Metrics m = h.train_step(s, s.batch_in_epoch);
+      step_seconds += seconds_since(step_start);
       for (const auto& [k, v] : m) s.epoch_sums[k] += v;
       s.epoch_sums["batches"] += 1.0;
       ++s.batch_in_epoch;
@@ -80,6 +83,7 @@ void run_train_loop(const TrainLoopOptions& o, const TrainLoopHooks& h, Training
     nlohmann::json rec = {{"epoch", s.epoch + 1}, {"step", s.step}, {"train", epoch_means(s)}};
     if (h.end_epoch) rec.update(h.end_epoch(s, s.epoch));
     rec["seconds"] = std::round(seconds_since(epoch_start) * 1000.0) / 1000.0;
+    rec["train_seconds"] = std::round(step_seconds * 1000.0) / 1000.0;
     s.log.push_back(rec);
     spdlog::debug("{} epoch {}/{}:{}", o.label, s.epoch + 1, o.epochs, summary(rec));
     s.batches_in_epoch = 0;

@@ -9,7 +9,8 @@
 //      every value is added to state.epoch_sums[name] (and "batches" counts them);
 //      state.step / state.batch_in_epoch advance; a checkpoint is written when
 //      checkpoint_every_steps or checkpoint_every_seconds says so;
-//   3. record = {"epoch": e+1, "step", "train": {name: sum / batches}, "seconds"}, merged with
+//   3. record = {"epoch": e+1, "step", "train": {name: sum / batches}, "seconds" (the epoch),
+//      "train_seconds" (its steps alone: for speed figures)}, merged with
 //      hooks.end_epoch(state, e) (evaluation metrics); appended to state.log; the epoch
 //      counters reset; state.finished set after the last epoch; hooks.save(state) writes the
 //      checkpoint and, when options.log_path is set, the log is written there atomically as a

@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <optional>
@@ -121,10 +122,17 @@ VisualClassifier VisualClassifier::train(const std::vector<LabelledClip>& train_
     std::shuffle(order.begin(), order.end(), rng);
     double loss_sum = 0;
     std::int64_t correct = 0, seen = 0;
+    const auto epoch_start = std::chrono::steady_clock::now();
     for (std::size_t s = 0; s < n; s += static_cast<std::size_t>(c.batch)) {
       std::vector<torch::Tensor> xs;
       std::vector<std::int64_t> ys;
-      for (std::size_t k = s; k < std::min(n, s + static_cast<std::size_t>(c.batch)); ++k) {
+      // Every rank draws the whole global batch's windows (one std::mt19937_64 everywhere) and
+      // cuts out and stretches only its shard's.
+      const std::size_t batch_end = std::min(n, s + static_cast<std::size_t>(c.batch));
+      const std::int64_t global_n = static_cast<std::int64_t>(batch_end - s);
+      const nn::Shard mine = ranks.shard(0, global_n);
+      std::int64_t global_len = 0;
+      for (std::size_t k = s; k < batch_end; ++k) {
         const auto& cl = train_clips[order[k]];
         const std::int64_t T = cl.features.frames;
         // Draw the window before the stretch so that its label is the label of real rows.
@@ -134,21 +142,15 @@ VisualClassifier VisualClassifier::train(const std::vector<LabelledClip>& train_
         const std::int64_t src_len = std::min<std::int64_t>(T, std::max<std::int64_t>(4, std::llround(want * sc)));
         const std::int64_t b = T > src_len ? static_cast<std::int64_t>(u01(rng) * static_cast<double>(T - src_len + 1)) : 0;
         const std::int64_t e = std::min(T, b + src_len);
-        auto w = clip_t[order[k]].narrow(0, b, e - b);
-        const std::int64_t out_len = std::max<std::int64_t>(4, std::llround((e - b) / sc));
-        w = stretch(w, std::min<std::int64_t>(out_len, 2 * c.window_rows));
-        xs.push_back(w);
+        const std::int64_t out_len = std::min<std::int64_t>(std::max<std::int64_t>(4, std::llround((e - b) / sc)), 2 * c.window_rows);
+        global_len = std::max(global_len, out_len);
+        const auto item = static_cast<std::int64_t>(k - s);
+        if (item < mine.begin || item >= mine.end) continue;
+        xs.push_back(stretch(clip_t[order[k]].narrow(0, b, e - b), out_len));
         ys.push_back(window_class(cl.row_class, b, e, abnormal));
       }
-      // Every rank drew the whole global batch's windows (one std::mt19937_64 everywhere) and
-      // keeps its shard, padded as the whole batch would be; the noise is drawn for the whole
-      // batch too and each rank takes its rows.
-      const std::int64_t global_n = static_cast<std::int64_t>(xs.size());
-      std::int64_t global_len = 0;
-      for (const auto& w : xs) global_len = std::max(global_len, w.size(0));
-      const nn::Shard mine = ranks.shard(0, global_n);
-      xs = std::vector<torch::Tensor>(xs.begin() + mine.begin, xs.begin() + mine.end);
-      ys = std::vector<std::int64_t>(ys.begin() + mine.begin, ys.begin() + mine.end);
+      // The shard is padded as the whole batch would be; the noise is drawn for the whole
+      // batch and each rank takes its rows.
       const auto my_rows = [&](const torch::Tensor& whole) { return whole.narrow(0, mine.begin, mine.size()); };
       auto [x, m] = batch_of(xs, global_len);
       if (c.noise > 0)
@@ -185,7 +187,8 @@ VisualClassifier VisualClassifier::train(const std::vector<LabelledClip>& train_
       if (bar) bar->set(step);
     }
     nlohmann::json e = {{"epoch", epoch + 1}, {"train_loss", loss_sum / seen},
-                        {"train_accuracy", static_cast<double>(correct) / seen}};
+                        {"train_accuracy", static_cast<double>(correct) / seen},
+                        {"train_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - epoch_start).count()}};
     if (!val_x.empty() && (epoch + 1 == c.epochs || (epoch + 1) % 5 == 0)) {
       net->eval();
       const auto lg = logits_of(net, val_x);

@@ -156,7 +156,8 @@ struct Trainer {
     if (ranks.distributed()) {
       // Same seed, same weights; the broadcast only guards against a rank built differently.
       nn::broadcast_module(*ranks.group, *net);
-      net->quantizer->gather_rows = [this](const torch::Tensor& x) { return nn::all_gather_rows(*ranks.group, x); };
+      net->quantizer->ranks = tokens::detail::QuantizerRanks{};
+      net->quantizer->ranks->sum = [this](torch::Tensor& t) { nn::allreduce_sum(*ranks.group, t); };
     }
     parts.modules = {{"vqvae", net.get()}};
     parts.optimizers = {{"vqvae", opt.get()}};
@@ -184,6 +185,11 @@ struct Trainer {
     const nn::Shard mine = ranks.shard(first, last);
     const double weight = train::TrainingRanks::weight(mine.size(), last - first);
     const auto x = make_batch(train, s.data_order, mine.begin, mine.end, tc.window, mc.input_dim);
+    if (net->quantizer->ranks) {  // the quantiser's rows of this shard: items × tokens per window
+      const std::int64_t tokens = tc.window / mc.frames_per_token();
+      net->quantizer->ranks->first_row = (mine.begin - first) * tokens;
+      net->quantizer->ranks->global_rows = (last - first) * tokens;
+    }
     const double lr = scheduled_lr(tc, s.step, s.epoch);
     set_lr(*opt, lr);
 

@@ -12,9 +12,12 @@
 #include <map>
 #include <thread>
 
+#include <torch/csrc/distributed/c10d/TCPStore.hpp>
+
 #include "oad2d/core/error.hpp"
 #include "oad2d/nn/data_parallel_torch.hpp"
 #include "oad2d/nn/distributed.hpp"
+#include "oad2d/tokens/vqvae_net_torch.hpp"
 #include "support/loopback.hpp"
 
 namespace oad2d::nn {
@@ -66,7 +69,10 @@ TEST(DistEnv, ReadsTorchrunsVariables) {
   EXPECT_FALSE(one.distributed());
   const DistEnv e = dist_env_from(env_map({{"WORLD_SIZE", "4"}, {"RANK", "3"}, {"LOCAL_RANK", "1"},
                                            {"MASTER_ADDR", "node0"}, {"MASTER_PORT", "29511"},
-                                           {"OAD2D_DIST_CONNECT_TIMEOUT", "7.5"}, {"OAD2D_DIST_TIMEOUT", "60"}}));
+                                           {"OAD2D_DIST_CONNECT_TIMEOUT", "7.5"}, {"OAD2D_DIST_TIMEOUT", "60"},
+                                           {"TORCHELASTIC_USE_AGENT_STORE", "True"}, {"TORCHELASTIC_RESTART_COUNT", "2"}}));
+  EXPECT_TRUE(e.agent_store);
+  EXPECT_EQ(e.restart, 2);
   EXPECT_TRUE(e.distributed());
   EXPECT_EQ(e.rank, 3);
   EXPECT_EQ(e.world, 4);
@@ -166,6 +172,57 @@ TEST(ProcessGroup, BroadcastGivesEveryRankRankZerosWeights) {
     return lin->weight.clone();
   });
   EXPECT_TRUE(torch::equal(results[0], results[1]));
+}
+
+TEST(ProcessGroup, QuantizerResetRowsOfRanksAreThoseOfTheWholeBatch) {
+  namespace tk = oad2d::tokens::detail;
+  for (const std::int64_t n : {5, 40}) {  // fewer rows than codes (tiled with noise), and more
+    const std::int64_t k = 16, d = 3;
+    torch::manual_seed(9);
+    const auto whole = torch::randn({n, d});
+    torch::manual_seed(77);
+    const auto expected = tk::random_rows(whole, k);
+    const auto results = on_ranks(2, [&](ProcessGroup& g) {
+      const Shard s = shard_of(0, n, g.rank(), 2);
+      tk::QuantizerRanks ranks;
+      ranks.sum = [&g](torch::Tensor& t) { allreduce_sum(g, t); };
+      ranks.first_row = s.begin;
+      ranks.global_rows = n;
+      auto stats = torch::full({k, 2}, static_cast<float>(g.rank() + 1));
+      // One generator state on both ranks, as in training (these ranks are threads of one
+      // process: each gets a generator of its own, seeded as the default one was).
+      auto rows = tk::random_rows_of_ranks(whole.narrow(0, s.begin, s.size()), k, ranks, &stats,
+                                           at::detail::createCPUGenerator(77));
+      return std::make_pair(rows, stats);
+    });
+    for (const auto& [rows, stats] : results) {
+      EXPECT_TRUE(torch::equal(rows, expected)) << n << " rows";
+      EXPECT_TRUE(torch::equal(stats, torch::full({k, 2}, 3.f)));
+    }
+  }
+}
+
+TEST(ProcessGroup, JoinsTheStoreOfTorchrunsAgent) {
+  // torchrun's agent serves the store (TORCHELASTIC_USE_AGENT_STORE=True): here the test does.
+  const int port = oad2d::test::free_port();
+  c10d::TCPStoreOptions so;
+  so.port = static_cast<std::uint16_t>(port);
+  so.isServer = true;
+  so.waitWorkers = false;
+  const auto agent = c10::make_intrusive<c10d::TCPStore>("127.0.0.1", so);
+  std::vector<std::future<double>> ranks;
+  for (int r = 0; r < 2; ++r)
+    ranks.push_back(std::async(std::launch::async, [=] {
+      DistEnv e = env_of(r, 2, port);
+      e.agent_store = true;
+      e.restart = 3;
+      auto g = ProcessGroup::connect(e, "test", {});
+      std::vector<double> v = {1.0};
+      g->allreduce_sum(v, "test sum");
+      return v[0];
+    }));
+  for (auto& f : ranks) EXPECT_EQ(f.get(), 2.0);
+  EXPECT_TRUE(agent->check({"oad2d/3/rank/0"}));  // this attempt's keys, apart from other attempts'
 }
 
 // ---- bad set-ups end with a message, in time ------------------------------------------------------

@@ -92,7 +92,10 @@ void expect_same_weights(const std::string& dir_a, const std::string& dir_b) {
 
 nlohmann::json log_without_time(const std::string& path) {
   auto log = nlohmann::json::parse(read_file(path));
-  for (auto& rec : log) rec.erase("seconds");
+  for (auto& rec : log) {
+    rec.erase("seconds");
+    rec.erase("train_seconds");
+  }
   return log;
 }
 

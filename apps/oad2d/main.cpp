@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "oad2d/core/error.hpp"
 #include "oad2d/core/logging.hpp"
+#include "oad2d/core/memory_policy.hpp"
 #include "oad2d/core/thread_policy.hpp"
 #include "oad2d/nn/runtime.hpp"
 #include "oad2d/core/version.hpp"
@@ -31,7 +32,9 @@ int main(int argc, char** argv) {
     oad2d::configure_logging(quiet     ? oad2d::Verbosity::Quiet
                              : verbose ? oad2d::Verbosity::Verbose
                                        : oad2d::Verbosity::Normal);
-    const oad2d::ThreadPolicy policy = oad2d::thread_policy(threads, oad2d::cli::command_workload(app));
+    const oad2d::Workload workload = oad2d::cli::command_workload(app);
+    if (workload == oad2d::Workload::Bulk) oad2d::keep_freed_memory();  // core/memory_policy.hpp
+    const oad2d::ThreadPolicy policy = oad2d::thread_policy(threads, workload);
     oad2d::cli::wait_passively_if_threaded(policy, app, argv);  // may re-execute this program
     oad2d::nn::apply_thread_policy(policy);
     spdlog::debug("threads: {} ({}), {} intra-op per network", policy.threads, policy.source, policy.intra_op);

@@ -305,5 +305,14 @@ TEST(Launcher, GivesEachRankTorchrunsEnvironment) {
   EXPECT_NE(r.err.find("[rank 2] 2/2/3/127.0.0.1:29999/"), std::string::npos) << r.err;
 }
 
+TEST(Launcher, NumbersTheRanksOfEachHost) {
+  const auto r = run_command({"env", "NNODES=2", "NODE_RANK=1", "MASTER_ADDR=127.0.0.1", "MASTER_PORT=29998", launcher(),
+                              "2", "bash", "-c", "echo \"$RANK/$LOCAL_RANK/$WORLD_SIZE\""});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("[rank 2] 2/0/4"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("[rank 3] 3/1/4"), std::string::npos) << r.err;
+  EXPECT_EQ(run_command({"env", "NNODES=2", "NODE_RANK=0", launcher(), "2", "true"}).exit_code, 2);
+}
+
 }  // namespace
 }  // namespace oad2d::test

@@ -3,7 +3,8 @@
 # size (the `cpu` presets and defaults), 2–4 epochs on a synth-motion corpus, in one process
 # with one thread and on 2 ranks (scripts/launch.sh) with one thread each. Prints a Markdown
 # table of step time and samples/s from each run's train_log (`train_seconds`: the steps
-# alone, without evaluation and checkpoints) and the gradient bytes each step all-reduces.
+# alone, without evaluation and checkpoints; the first epoch left out) and the gradient bytes
+# each step all-reduces.
 #
 #   benchmarks/distributed_scaling.sh [BUILD_DIR] [WORK_DIR]
 set -euo pipefail
@@ -56,7 +57,9 @@ for name, label, log_file, meta_file in [
         steps = epochs[-1].get("step")
         if steps is None:  # the visual classifier logs no step count: batches of its clips
             steps = len(epochs) * -(-meta["data"]["train_clips"] // batch)
-        out.append((sum(e["train_seconds"] for e in epochs), steps, batch))
+        # Steady state: the first epoch (first-touch of every buffer, codebook set-up) left out.
+        used = epochs[1:] if len(epochs) > 1 else epochs
+        out.append((sum(e["train_seconds"] for e in used), steps * len(used) // len(epochs), batch))
     params = json.load(open(os.path.join(work, f"{name}-1", meta_file))).get("parameters", 0)
     rows.append((label, params, out))
 print("| trainer | parameters | gradient MB / step | 1 process: step ms, samples/s | 2 ranks: step ms, samples/s | speed-up |")

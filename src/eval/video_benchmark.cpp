@@ -448,9 +448,11 @@ class BenchmarkRunner {
     // clips so far (resumed ones cost nothing, so it errs long when many are resumed).
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     const double eta = elapsed / static_cast<double>(logged_) * static_cast<double>(total - logged_);
-    spdlog::info("[{}/{}] {} ({}): {}{}{} — {}, ETA {}", logged_, total, o.clip.id, o.clip.label, o.verdict_label,
+    spdlog::info("[{}/{}] {} ({}): {}{}{} — {}, ETA {}", logged_, total, o.clip.id,
+                 o.clip.labelled() ? o.clip.label : "unlabelled", o.verdict_label,
                  o.verdict_condition.empty() ? "" : " " + o.verdict_condition,
-                 o.resumed ? ", resumed" : fmt::format(", {:.1f} s", o.seconds), o.correct() ? "right" : "WRONG",
+                 o.resumed ? ", resumed" : fmt::format(", {:.1f} s", o.seconds),
+                 !o.clip.labelled() ? "unlabelled" : o.correct() ? "right" : "WRONG",
                  ProgressBar::format_duration(eta));
   }
 

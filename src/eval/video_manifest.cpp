@@ -76,7 +76,7 @@ Header parse_header(const std::string& line, const std::string& manifest) {
     if (!h.index.emplace(h.columns[i], i).second)
       throw InputError(manifest, "header names column \"" + h.columns[i] + "\" twice");
   }
-  for (const char* needed : {"path", "label"})
+  for (const char* needed : {"path"})
     if (!h.index.count(needed))
       throw InputError(manifest, std::string("the header has no \"") + needed +
                                      "\" column (a manifest is a TSV file whose first line names its columns)");
@@ -96,14 +96,16 @@ VideoClip parse_row(const Header& h, const std::vector<std::string>& row, int li
   c.path = (p.is_absolute() ? p : clips_dir / p).lexically_normal().string();
   c.id = h.cell(row, "id");
   if (c.id.empty()) c.id = p.stem().string();
-  c.label = h.cell(row, "label");
-  if (!is_label(c.label)) throw InputError("label \"" + c.label + "\" is not normal, fall or a condition name");
+  c.label = h.index.count("label") ? h.cell(row, "label") : std::string();
+  if (c.labelled() && !is_label(c.label))
+    throw InputError("label \"" + c.label + "\" is not normal, fall or a condition name");
   c.event_start_s = parse_seconds(h.cell(row, "event_start_s"), "event_start_s");
   c.event_end_s = parse_seconds(h.cell(row, "event_end_s"), "event_end_s");
   if (c.event_start_s.has_value() != c.event_end_s.has_value())
     throw InputError("event_start_s and event_end_s must be given both or neither");
   if (c.event_start_s && *c.event_end_s < *c.event_start_s) throw InputError("the event ends before it starts");
-  if (c.event_start_s && !c.positive()) throw InputError("an ordinary (normal) clip has no event times");
+  if (c.event_start_s && !c.positive())
+    throw InputError(c.labelled() ? "an ordinary (normal) clip has no event times" : "an unlabelled clip has no event times");
   c.sha256 = h.cell(row, "sha256");
   std::transform(c.sha256.begin(), c.sha256.end(), c.sha256.begin(), [](unsigned char ch) { return std::tolower(ch); });
   if (!c.sha256.empty() && !is_hex_sha256(c.sha256)) throw InputError("sha256 is not 64 hex digits");

@@ -3,7 +3,9 @@
 // header line. Torch-free; read by `oad2d eval-videos` (video_benchmark.hpp).
 //
 //   path              the video, relative to the clips folder (default: the manifest's folder)
-//   label             normal | fall | <condition> (anything but normal is a positive)
+//   label             normal | fall | <condition> (anything but normal is a positive); empty,
+//                     or no label column at all: unlabelled footage, analysed and listed with
+//                     its verdict but left out of every score (a plain analysis of many files)
 //   event_start_s     optional: when the event starts and ends, in seconds of video time;
 //   event_end_s       both or neither, 0 ≤ start ≤ end
 //   id                optional: the clip's name in the outputs (default: the path's stem,
@@ -16,7 +18,7 @@
 // Lines that start with '#' and blank lines are skipped. A row that cannot be used (missing
 // file, unknown label, bad times, wrong column count, duplicate id) is not fatal: it becomes a
 // ManifestProblem naming the line, and the other rows go on. A manifest without a header,
-// without `path` / `label` columns, or that cannot be read is an InputError.
+// without a `path` column, or that cannot be read is an InputError.
 //
 //   auto m = oad2d::eval::read_video_manifest("benchmarks/upfall/manifest.tsv", "/data/upfall");
 //   for (const auto& p : m.problems) spdlog::warn("{}:{}: {}", m.path, p.line, p.message);
@@ -32,14 +34,16 @@ struct VideoClip {
   std::string id;
   std::string path;                   // as resolved (clips folder + manifest path)
   std::string manifest_path;          // as written in the manifest
-  std::string label;                  // "normal", "fall" or a condition
+  std::string label;                  // "normal", "fall", a condition, or "" (unlabelled)
   std::optional<double> event_start_s, event_end_s;
   std::string sha256;                 // lower-case hex, or "" when the manifest gives none
   std::string split;                  // the "split" tag, "" when absent
   std::vector<std::pair<std::string, std::string>> tags;   // every tag column, split included
   std::vector<std::pair<std::string, std::string>> provenance;  // source_*, licence, notes, ...
 
-  bool positive() const { return label != "normal"; }
+  bool labelled() const { return !label.empty(); }
+  bool positive() const { return labelled() && label != "normal"; }
+  bool ordinary() const { return label == "normal"; }
   bool has_event() const { return event_start_s.has_value(); }
 };
 

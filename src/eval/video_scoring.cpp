@@ -60,12 +60,9 @@ Json deciding_person_verdict(const Json& result, const Json& scene) {
   return scene;
 }
 
-void score_event(const VideoClip& clip, const Json& result, const std::vector<Span>& windows, ClipOutcome& o) {
-  const double ev_start = *clip.event_start_s, ev_end = *clip.event_end_s;
-  for (const Span& w : windows)  // the earliest-ending window that saw some of the event
-    if (w.end >= ev_start && w.start <= ev_end && (!o.latency_s || w.end - ev_start < *o.latency_s))
-      o.latency_s = w.end - ev_start;
-  if (!o.flagged) return;
+// What a flagged clip's verdict says happened when: the deciding person's event span, else the
+// windows' span; nullopt for a verdict without times.
+std::optional<Span> flagged_span(const Json& result) {
   const Json scene = result.value("verdict", Json::object());
   const Json verdict = deciding_person_verdict(result, scene);
   std::optional<double> start = number(verdict, "event_start_s"), end = number(verdict, "event_end_s");
@@ -73,10 +70,21 @@ void score_event(const VideoClip& clip, const Json& result, const std::vector<Sp
     start = number(verdict, "start_s") ? number(verdict, "start_s") : number(scene, "start_s");
     end = number(verdict, "end_s") ? number(verdict, "end_s") : number(scene, "end_s");
   }
-  if (!start || !end) return;  // a verdict without times has no span to score
-  o.flagged_start_s = start;
-  o.flagged_end_s = end;
-  o.span_offset_s = std::max(std::abs(*start - ev_start), std::abs(*end - ev_end));
+  if (!start || !end) return std::nullopt;
+  return Span{*start, *end};
+}
+
+void score_event(const VideoClip& clip, const Json& result, const std::vector<Span>& windows, ClipOutcome& o) {
+  const double ev_start = *clip.event_start_s, ev_end = *clip.event_end_s;
+  for (const Span& w : windows)  // the earliest-ending window that saw some of the event
+    if (w.end >= ev_start && w.start <= ev_end && (!o.latency_s || w.end - ev_start < *o.latency_s))
+      o.latency_s = w.end - ev_start;
+  if (!o.flagged) return;
+  const auto span = flagged_span(result);
+  if (!span) return;  // a verdict without times has no span to score
+  o.flagged_start_s = span->start;
+  o.flagged_end_s = span->end;
+  o.span_offset_s = std::max(std::abs(span->start - ev_start), std::abs(span->end - ev_end));
 }
 
 double median(std::vector<double> v) {
@@ -130,8 +138,10 @@ ClipOutcome score_clip(const VideoClip& clip, const Json& result) {
   o.flagged = o.verdict_label == "abnormal";
   o.as_fall = o.flagged && o.verdict_condition == "falling_down";
   const std::vector<Span> windows = abnormal_windows(result);
-  if (!clip.positive()) o.false_alarms = merged_span_count(windows);
+  if (clip.ordinary()) o.false_alarms = merged_span_count(windows);
   if (clip.positive() && clip.has_event()) score_event(clip, result, windows, o);
+  if (!clip.labelled() && o.flagged)
+    if (const auto span = flagged_span(result)) o.flagged_start_s = span->start, o.flagged_end_s = span->end;
   return o;
 }
 
@@ -143,7 +153,9 @@ GroupScores score_group(const std::string& group, const std::vector<const ClipOu
     ++g.clips;
     if (o->status == ClipStatus::NotJudged) ++g.not_judged;
     if (o->status == ClipStatus::Failed) ++g.failed;
-    if (o->clip.positive()) {
+    if (!o->clip.labelled()) {
+      ++g.unlabelled;
+    } else if (o->clip.positive()) {
       ++g.positives;
       if (o->flagged) ++g.found;
       if (o->as_fall) ++g.found_as_fall;
@@ -224,6 +236,7 @@ nlohmann::ordered_json paper_tables(const std::vector<ClipOutcome>& outcomes, co
       ++failed;
       continue;
     }
+    if (!o.clip.labelled()) continue;  // nothing to compare its verdict with
     const bool in_half = std::find(mc_half.begin(), mc_half.end(), true_class(o)) != mc_half.end();
     if (o.clip.positive()) mc.push_back(&o);
     if (o.clip.positive() && in_half) half.push_back(&o);
@@ -276,14 +289,14 @@ nlohmann::ordered_json outcome_json(const ClipOutcome& o) {
   j["id"] = o.clip.id;
   j["line"] = o.clip.line;
   j["path"] = o.clip.manifest_path;
-  j["label"] = o.clip.label;
+  j["label"] = o.clip.labelled() ? nlohmann::ordered_json(o.clip.label) : nlohmann::ordered_json(nullptr);
   j["tags"] = nlohmann::ordered_json::object();
   for (const auto& [k, v] : o.clip.tags) j["tags"][k] = v;
   if (o.clip.has_event()) j["event"] = {*o.clip.event_start_s, *o.clip.event_end_s};
   j["status"] = clip_status_name(o.status);
   j["verdict"] = o.verdict_label;
   j["condition"] = o.verdict_condition.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(o.verdict_condition);
-  j["correct"] = o.correct();
+  j["correct"] = o.clip.labelled() ? nlohmann::ordered_json(o.correct()) : nlohmann::ordered_json(nullptr);
   j["people"] = o.people;
   j["people_judged"] = o.people_judged;
   j["duration_s"] = o.duration_s;
@@ -326,7 +339,8 @@ nlohmann::ordered_json group_json(const GroupScores& g) {
           {"false_alarms", g.false_alarms},
           {"false_alarms_per_hour", rate(g.false_alarms_per_hour, g.ordinary)},
           {"not_judged", g.not_judged},
-          {"failed", g.failed}};
+          {"failed", g.failed},
+          {"unlabelled", g.unlabelled}};
 }
 
 namespace {
@@ -369,10 +383,22 @@ std::string benchmark_markdown(const std::vector<GroupScores>& groups, const std
   if (!outcomes.empty())
     md << "\n## Clips judged wrong, not judged or failed\n\n| clip | label | status | verdict | why |\n|---|---|---|---|---|\n";
   for (const auto& o : outcomes) {
-    if (o.correct() && o.status == ClipStatus::Judged) continue;
+    if (!o.clip.labelled() || (o.correct() && o.status == ClipStatus::Judged)) continue;
     const std::string why = cell(o.reason.substr(0, 240));
     md << "| " << o.clip.id << " | " << o.clip.label << " | " << clip_status_name(o.status) << " | " << o.verdict_label
        << (o.verdict_condition.empty() ? "" : " (" + o.verdict_condition + ")") << " | " << why << " |\n";
+  }
+  bool unlabelled_header = false;
+  for (const auto& o : outcomes) {
+    if (o.clip.labelled()) continue;
+    if (!unlabelled_header)
+      md << "\n## Unlabelled clips\n\n| clip | status | verdict | flagged span (s) | why |\n|---|---|---|---|---|\n";
+    unlabelled_header = true;
+    const std::string span =
+        o.flagged_start_s ? fmt::format("{:.1f}–{:.1f}", *o.flagged_start_s, *o.flagged_end_s) : std::string("—");
+    md << "| " << o.clip.id << " | " << clip_status_name(o.status) << " | " << o.verdict_label
+       << (o.verdict_condition.empty() ? "" : " (" + o.verdict_condition + ")") << " | " << span << " | "
+       << cell(o.reason.substr(0, 240)) << " |\n";
   }
   if (!problems.empty()) {
     md << "\n## Manifest rows left out\n\n| line | clip | problem |\n|---|---|---|\n";

@@ -50,7 +50,10 @@ struct ClipOutcome {
   double seconds = 0;              // wall time of the analysis (0 when resumed)
   bool resumed = false;
 
-  bool correct() const { return clip.positive() ? flagged : status == ClipStatus::Judged && !flagged; }
+  // Unlabelled clips are neither right nor wrong; correct() is false for them.
+  bool correct() const {
+    return clip.positive() ? flagged : clip.ordinary() && status == ClipStatus::Judged && !flagged;
+  }
 };
 
 // Scores a clip from result.json (pipeline/result_json.hpp's format).
@@ -68,6 +71,7 @@ struct GroupScores {
   double latency_median_s = 0, latency_max_s = 0, span_median_s = 0, span_max_s = 0;
   double ordinary_hours = 0, false_alarms_per_hour = 0;
   int false_alarms = 0;
+  int unlabelled = 0;           // clips analysed and listed, left out of every score
 
   int flagged() const { return found + false_positive_clips; }  // clips judged abnormal
 };

@@ -230,8 +230,9 @@ std::string make_clip_manifest(const TempDir& dir) {
     const auto r = run_command({"ffmpeg", "-loglevel", "error", "-y", "-i", vtest, "-frames:v", n, "-c:v", "mjpeg",
                                 "-q:v", "3", dir.file(std::string("c") + n + ".avi")});
     if (r.exit_code != 0) return "";
-    tsv += std::string("c") + n + "\tc" + n + ".avi\t" + (std::string(n) == "30" ? "fall\t1\t2" : "normal\t\t") +
-           "\ttest\n";
+    // c30 a fall (labelled so, whatever vtest shows), c40 unlabelled footage, the others normal.
+    const std::string cells = std::string(n) == "30" ? "fall\t1\t2" : std::string(n) == "40" ? "\t\t" : "normal\t\t";
+    tsv += std::string("c") + n + "\tc" + n + ".avi\t" + cells + "\ttest\n";
   }
   tsv += "gone\tgone.avi\tnormal\t\t\ttest\n";
   write_text(dir.file("m.tsv"), tsv);
@@ -261,7 +262,7 @@ TEST(DistributedEvalVideos, TwoRanksWriteTheTableOfOneAlsoWhenARankDiesMidClip) 
   const auto table = table_of(dir.file("one/results.json"));
   ASSERT_EQ(table["clips"].size(), 4u);
   EXPECT_EQ(table_of(dir.file("two/results.json")), table);
-  EXPECT_FALSE(fs::exists(dir.file("two/results-rank1.json")));
+  EXPECT_NE(read_text(dir.file("two/results.md")).find("## Unlabelled clips\n"), std::string::npos);
 
   // Rank 1 is killed while it analyses a clip: rank 0 sees its heartbeat stop and analyses it.
   const int port = free_port();

@@ -65,7 +65,24 @@ TEST(VideoManifest, ReadsRowsTagsAndProvenanceAndReportsBadRowsWithTheirLine) {
   EXPECT_NE(m.problems[6].message.find("columns"), std::string::npos);
 }
 
-TEST(VideoManifest, AManifestWithoutPathOrLabelColumnsIsAnInputError) {
+TEST(VideoManifest, RowsWithoutALabelAreUnlabelledFootage) {
+  TempDir dir;
+  write_text(dir.file("a.mp4"), "x");
+  write_text(dir.file("plain.tsv"), "path\tcamera\na.mp4\thall\n");
+  const auto plain = oad2d::eval::read_video_manifest(dir.file("plain.tsv"));
+  ASSERT_EQ(plain.clips.size(), 1u);
+  EXPECT_FALSE(plain.clips[0].labelled());
+  EXPECT_FALSE(plain.clips[0].positive());
+  EXPECT_FALSE(plain.clips[0].ordinary());
+  write_text(dir.file("mixed.tsv"), "path\tlabel\tevent_start_s\tevent_end_s\na.mp4\t\t\t\na.mp4\t\t1\t2\n");
+  const auto mixed = oad2d::eval::read_video_manifest(dir.file("mixed.tsv"));
+  ASSERT_EQ(mixed.clips.size(), 1u);
+  EXPECT_FALSE(mixed.clips[0].labelled());
+  ASSERT_EQ(mixed.problems.size(), 1u);
+  EXPECT_NE(mixed.problems[0].message.find("an unlabelled clip has no event times"), std::string::npos);
+}
+
+TEST(VideoManifest, AManifestWithoutAPathColumnIsAnInputError) {
   TempDir dir;
   write_text(dir.file("m.tsv"), "file\tlabel\na.mp4\tfall\n");
   EXPECT_THROW(oad2d::eval::read_video_manifest(dir.file("m.tsv")), oad2d::InputError);
@@ -130,6 +147,34 @@ TEST(VideoScoring, AnOrdinaryClipCountsMergedAlarmsAndNobodyJudgedIsNotNormal) {
   EXPECT_EQ(n.status, ClipStatus::NotJudged);
   EXPECT_FALSE(n.correct());
   EXPECT_EQ(n.reason, "nobody judged");
+}
+
+TEST(VideoScoring, UnlabelledClipsAreListedWithTheirVerdictAndLeftOutOfEveryScore) {
+  const Json person = {{"status", "judged"}, {"windows", {window(3, 7, true)}}};
+  const Json verdict = {{"label", "abnormal"}, {"condition", "falling_down"}, {"start_s", 3.0}, {"end_s", 7.0}};
+  std::vector<ClipOutcome> outcomes = {oad2d::eval::score_clip(clip(""), result_with(verdict, {person}, 60)),
+                                       oad2d::eval::score_clip(clip("normal"), result_with({{"label", "normal"}}, {{{"status", "judged"}}}, 60))};
+  const ClipOutcome& u = outcomes[0];
+  EXPECT_TRUE(u.flagged);
+  EXPECT_EQ(u.false_alarms, 0);
+  ASSERT_TRUE(u.flagged_start_s.has_value());
+  EXPECT_DOUBLE_EQ(*u.flagged_start_s, 3.0);
+  EXPECT_DOUBLE_EQ(*u.flagged_end_s, 7.0);
+  EXPECT_FALSE(u.correct());
+  const auto table = oad2d::eval::score_table(outcomes, {});
+  EXPECT_EQ(table[0].clips, 2);
+  EXPECT_EQ(table[0].unlabelled, 1);
+  EXPECT_EQ(table[0].positives, 0);
+  EXPECT_EQ(table[0].ordinary, 1);
+  EXPECT_DOUBLE_EQ(table[0].specificity, 1.0);
+  EXPECT_EQ(table[0].false_positive_clips, 0);
+  const auto j = oad2d::eval::outcome_json(u);
+  EXPECT_TRUE(j["label"].is_null());
+  EXPECT_TRUE(j["correct"].is_null());
+  const std::string md = oad2d::eval::benchmark_markdown(table, outcomes, {}, "t");
+  EXPECT_NE(md.find("## Unlabelled clips"), std::string::npos) << md;
+  EXPECT_NE(md.find("| c | judged | abnormal (falling_down) | 3.0–7.0 |"), std::string::npos) << md;
+  EXPECT_TRUE(oad2d::eval::paper_tables(outcomes, {}).empty()) << "no labelled positive: no paper table";
 }
 
 TEST(VideoScoring, GroupsAddUpPerSplitAndPerTagValue) {

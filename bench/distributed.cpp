@@ -3,6 +3,7 @@
 // and Gloo context), for gradient sets the size of the shipped models' parameters; the
 // baseline is what one process does with the same bytes instead (adding two buffers).
 // Counters: bytes/s of gradient (the figure docs/distributed.md turns into step overheads).
+// Freed memory is kept for reuse, as in the training commands.
 //
 //   build/bench/bench_distributed
 #include <future>
@@ -13,6 +14,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include "oad2d/core/memory_policy.hpp"
 #include "oad2d/nn/data_parallel_torch.hpp"
 #include "oad2d/nn/distributed.hpp"
 
@@ -57,6 +59,7 @@ std::vector<torch::Tensor> gradients(std::int64_t params) {
 }
 
 void BM_GradientAllreduceTwoRanks(benchmark::State& state) {
+  oad2d::keep_freed_memory();  // as the training commands do (core/memory_policy.hpp)
   const std::int64_t params = state.range(0);
   const int port = free_port();
   const auto iterations = static_cast<std::int64_t>(state.max_iterations);
@@ -74,6 +77,7 @@ void BM_GradientAllreduceTwoRanks(benchmark::State& state) {
 
 // Baseline: the same gradient bytes added into a second buffer in one process.
 void BM_LocalGradientSum(benchmark::State& state) {
+  oad2d::keep_freed_memory();
   const std::int64_t params = state.range(0);
   const auto a = gradients(params), b = gradients(params);
   torch::NoGradGuard ng;

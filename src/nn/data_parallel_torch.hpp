@@ -32,10 +32,6 @@ std::int64_t allreduce_gradients(ProcessGroup& group, const std::vector<torch::T
 // t ← Σ_ranks t, in place (any dtype Gloo sums).
 void allreduce_sum(ProcessGroup& group, torch::Tensor& t);
 
-// Rows of every rank's `local` (same shape but dim 0), concatenated in rank order: the global
-// batch's rows when each rank holds its shard.
-torch::Tensor all_gather_rows(ProcessGroup& group, const torch::Tensor& local);
-
 // Every parameter and buffer of `module` set to rank `root`'s values.
 void broadcast_module(ProcessGroup& group, torch::nn::Module& module, int root = 0);
 

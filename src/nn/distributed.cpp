@@ -203,6 +203,16 @@ struct ProcessGroup::Impl {
     gloo = c10::make_intrusive<c10d::ProcessGroupGloo>(gloo_store, env.rank, env.world, opts);
   }
 
+  // Launches one collective and waits for it; a failure names `what`.
+  void collective(const std::string& what, const std::function<c10::intrusive_ptr<c10d::Work>()>& launch) {
+    std::vector<c10::intrusive_ptr<c10d::Work>> works;
+    guarded(what, [&] {
+      works.push_back(launch());
+      return 0;
+    });
+    wait_all(works, what);
+  }
+
   void wait_all(std::vector<c10::intrusive_ptr<c10d::Work>>& works, const std::string& what) {
     guarded(what, [&] {
       for (auto& w : works) w->wait(to_ms(env.op_timeout_s));
@@ -242,23 +252,13 @@ const DistEnv& ProcessGroup::env() const { return impl_->env; }
 void ProcessGroup::allreduce_sum(std::vector<double>& values, const std::string& what) {
   auto t = torch::tensor(values, torch::kFloat64);
   std::vector<at::Tensor> ts = {t};
-  std::vector<c10::intrusive_ptr<c10d::Work>> w;
-  impl_->guarded(what, [&] {
-    w.push_back(impl_->gloo->allreduce(ts));
-    return 0;
-  });
-  impl_->wait_all(w, what);
+  impl_->collective(what, [&] { return impl_->gloo->allreduce(ts); });
   const double* p = t.data_ptr<double>();
   std::copy(p, p + values.size(), values.begin());
 }
 
 void ProcessGroup::barrier(const std::string& what) {
-  std::vector<c10::intrusive_ptr<c10d::Work>> w;
-  impl_->guarded(what, [&] {
-    w.push_back(impl_->gloo->barrier());
-    return 0;
-  });
-  impl_->wait_all(w, what);
+  impl_->collective(what, [&] { return impl_->gloo->barrier(); });
 }
 
 std::int64_t ProcessGroup::add(const std::string& key, std::int64_t delta) {
@@ -362,47 +362,7 @@ void allreduce_sum(ProcessGroup& group, torch::Tensor& t) {
   torch::NoGradGuard no_grad;
   if (!t.is_contiguous()) t = t.contiguous();
   std::vector<at::Tensor> ts = {t};
-  std::vector<c10::intrusive_ptr<c10d::Work>> works;
-  impl.guarded("summing a tensor", [&] {
-    works.push_back(impl.gloo->allreduce(ts));
-    return 0;
-  });
-  impl.wait_all(works, "summing a tensor");
-}
-
-torch::Tensor all_gather_rows(ProcessGroup& group, const torch::Tensor& local) {
-  auto& impl = group.impl();
-  torch::NoGradGuard no_grad;
-  const int w = group.world();
-  // Row counts first: shards may differ by one row per item.
-  auto rows = torch::zeros({w}, torch::kInt64);
-  rows[group.rank()] = local.size(0);
-  {
-    std::vector<at::Tensor> ts = {rows};
-    std::vector<c10::intrusive_ptr<c10d::Work>> works;
-    impl.guarded("gathering rows", [&] {
-      works.push_back(impl.gloo->allreduce(ts));
-      return 0;
-    });
-    impl.wait_all(works, "gathering rows");
-  }
-  const std::int64_t most = rows.max().item<std::int64_t>();
-  auto shape = local.sizes().vec();
-  shape[0] = most;
-  auto padded = torch::zeros(shape, local.options());
-  padded.narrow(0, 0, local.size(0)).copy_(local);
-  std::vector<std::vector<at::Tensor>> out(1);
-  for (int r = 0; r < w; ++r) out[0].push_back(torch::empty(shape, local.options()));
-  std::vector<at::Tensor> in = {padded.contiguous()};
-  std::vector<c10::intrusive_ptr<c10d::Work>> works;
-  impl.guarded("gathering rows", [&] {
-    works.push_back(impl.gloo->allgather(out, in));
-    return 0;
-  });
-  impl.wait_all(works, "gathering rows");
-  std::vector<torch::Tensor> parts;
-  for (int r = 0; r < w; ++r) parts.push_back(out[0][static_cast<std::size_t>(r)].narrow(0, 0, rows[r].item<std::int64_t>()));
-  return torch::cat(parts);
+  impl.collective("summing a tensor", [&] { return impl.gloo->allreduce(ts); });
 }
 
 void broadcast_module(ProcessGroup& group, torch::nn::Module& module, int root) {

@@ -117,13 +117,13 @@ TEST(Shard, SplitsABatchContiguouslyInRankOrder) {
 
 // ---- collectives ------------------------------------------------------------------------------------
 
-TEST(ProcessGroup, SumsGathersAndSharesTheStore) {
+TEST(ProcessGroup, SumsAndSharesTheStore) {
   const auto results = on_ranks(3, [](ProcessGroup& g) {
     std::vector<double> v = {1.0 + g.rank(), 10.0};
     g.allreduce_sum(v, "test sum");
-    // Rank r contributes r + 1 rows of value r.
-    const auto rows = torch::full({g.rank() + 1, 2}, static_cast<float>(g.rank()));
-    const auto all = all_gather_rows(g, rows);
+    // Rank r contributes r + 1 in every element.
+    auto all = torch::full({2, 3}, static_cast<float>(g.rank() + 1));
+    allreduce_sum(g, all);
     g.add("counter", g.rank() + 1);
     g.barrier("after add");
     const auto count = std::stoll(g.try_get("counter").value_or("-1"));
@@ -132,9 +132,8 @@ TEST(ProcessGroup, SumsGathersAndSharesTheStore) {
   });
   for (const auto& [v, all, count] : results) {
     EXPECT_EQ(v, (std::vector<double>{6.0, 30.0}));
-    ASSERT_EQ(all.size(0), 6);
-    EXPECT_TRUE(torch::equal(all.select(1, 0), torch::tensor({0.f, 1.f, 1.f, 2.f, 2.f, 2.f})));
-    (void)count;
+    EXPECT_TRUE(torch::equal(all, torch::full({2, 3}, 6.f)));
+    EXPECT_EQ(count, 6);  // 1 + 2 + 3, every rank's add seen after the barrier
   }
 }
 

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <mutex>
+#include <thread>
 
 #include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
@@ -175,19 +176,28 @@ struct ProcessGroup::Impl {
       throw Error(fmt::format("distributed {}: rank(s) {} did not arrive within {} s (OAD2D_DIST_CONNECT_TIMEOUT){}",
                               who(), missing.empty() ? "?" : missing, env.connect_timeout_s, hint));
     }
-    for (int r = 0; r < env.world; ++r) {
+    std::string refused;  // what this rank found wrong, if anything
+    for (int r = 0; r < env.world && refused.empty(); ++r) {
       const auto other = nlohmann::json::parse(string_of(store->get(keys[static_cast<std::size_t>(r)])));
       if (other.value("world", 0) != env.world)
-        throw UsageError(fmt::format("distributed {}: rank {} was started with WORLD_SIZE={}, this rank with {}",
-                                     who(), r, other.value("world", 0), env.world));
-      if (other.value("job", "") != job)
-        throw UsageError(fmt::format("distributed {}: rank {} runs '{}', this rank '{}'", who(), r,
-                                     other.value("job", ""), job));
-      if (other["key"] != run_key)
-        throw UsageError(fmt::format("distributed {}: rank {} ({} pid {}) runs '{}' with another configuration or "
-                                     "other data; every rank needs the same command and the same files",
-                                     who(), r, other.value("host", "?"), other.value("pid", 0L), job));
+        refused = fmt::format("rank {} was started with WORLD_SIZE={}, this rank with {}", r, other.value("world", 0),
+                              env.world);
+      else if (other.value("job", "") != job)
+        refused = fmt::format("rank {} runs '{}', this rank '{}'", r, other.value("job", ""), job);
+      else if (other["key"] != run_key)
+        refused = fmt::format("rank {} ({} pid {}) runs '{}' with another configuration or other data; every rank "
+                              "needs the same command and the same files",
+                              r, other.value("host", "?"), other.value("pid", 0L), job);
     }
+    // The store lives in rank 0: before it refuses (and the store goes), every rank gets to
+    // read what it needs to name the problem itself (at most a few seconds).
+    store->add("checked", 1);
+    if (!refused.empty() && env.rank == 0) {
+      const auto until = std::chrono::steady_clock::now() + to_ms(std::min(env.connect_timeout_s, 5.0));
+      while (store->add("checked", 0) < env.world && std::chrono::steady_clock::now() < until)
+        std::this_thread::sleep_for(Ms(20));
+    }
+    if (!refused.empty()) throw UsageError(fmt::format("distributed {}: {}", who(), refused));
   }
 
   void build_gloo() {

@@ -65,6 +65,9 @@ void add(CLI::App& app) {
   cmd->add_option("--seed", t.seed, "Seed (few-shot pool; the visual classifier's seed too)")->capture_default_str();
   cmd->add_option("--idle-clips", t.idle_clips, "Synthesised 'stand' clips added to training (0 = none)")->capture_default_str();
   cmd->add_option("--max-clips", t.max_clips, "Use at most N clips per split (0 = all)")->capture_default_str();
+  cmd->add_flag("--resume", t.resume, "Continue the visual classifier from VISUAL_OUT/checkpoint.pt (same flags)");
+  cmd->add_flag("--keep-checkpoint", t.keep_checkpoint, "Keep VISUAL_OUT/checkpoint.pt after the last epoch");
+  cmd->add_option("--debug-kill-after-step", t.kill_after_step, "Testing: SIGKILL itself after this visual step");
   cmd->callback([o] {
     o->task.visual.seed = o->task.seed;
     run(*o);

@@ -65,6 +65,14 @@ struct LabelledClip {
 int window_class(const std::vector<int>& row_class, std::int64_t begin, std::int64_t end,
                  const std::vector<bool>& abnormal);
 
+// Where VisualClassifier::train keeps its resumable checkpoint (nn/checkpoint.hpp).
+struct VisualTrainCheckpoint {
+  std::string path;               // "" = no checkpoint (the run starts over if stopped)
+  bool resume = false;            // continue from `path` when it holds this run's checkpoint
+  double every_seconds = 60;      // also between epochs' ends (0: at epoch ends only)
+  std::int64_t kill_after_step = -1;  // testing aid: SIGKILL itself after this step
+};
+
 class VisualClassifier {
  public:
   VisualClassifier();
@@ -79,7 +87,7 @@ class VisualClassifier {
                                 const std::vector<std::string>& classes, const std::vector<bool>& abnormal,
                                 const std::vector<float>& mean, const std::vector<float>& std,
                                 const VisualClassifierConfig& config, bool progress,
-                                nlohmann::json* log = nullptr);
+                                nlohmann::json* log = nullptr, const VisualTrainCheckpoint& checkpoint = {});
 
   const std::vector<std::string>& classes() const;
   const VisualClassifierConfig& config() const;

@@ -382,8 +382,15 @@ nlohmann::json train_detector(const TrainDetectorTask& t) {
     cfg.window_rows = static_cast<int>(std::llround(t.window_s * motion::kMotionFps));
     cfg.min_window_rows = static_cast<int>(std::llround(t.min_window_s * motion::kMotionFps));
     nlohmann::json log;
+    VisualTrainCheckpoint ckpt;
+    ckpt.path = (fs::path(t.visual_out) / "checkpoint.pt").string();
+    ckpt.resume = t.resume;
+    ckpt.kill_after_step = t.kill_after_step;
+    if (writer) fs::create_directories(t.visual_out);
+    if (!t.resume && writer && nn::checkpoint_exists(ckpt.path))
+      spdlog::warn("train-detector: {} exists; starting afresh (pass --resume to continue it)", ckpt.path);
     auto model = VisualClassifier::train(clips_of(tr), clips_of(va), names, abnormal_flags(), ds.mean(), ds.std(), cfg,
-                                         t.progress, &log);
+                                         t.progress, &log, ckpt);
     if (!writer) return result;
     std::vector<motion::Features> vw;
     for (const auto& w : va.windows) vw.push_back(motion::slice_frames(va.features[w.clip], {w.begin, w.end}));
@@ -412,6 +419,7 @@ nlohmann::json train_detector(const TrainDetectorTask& t) {
                            {"command_line", t.command_line}};
     meta["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     write_file_atomic((fs::path(t.visual_out) / "meta.json").string(), meta.dump(2) + "\n");
+    if (!t.keep_checkpoint) fs::remove(ckpt.path);
     spdlog::info("train-detector: visual classifier → {} (val window accuracy {:.3f}, threshold {:.2f})", t.visual_out,
                  meta["metrics"]["val"]["window_class_accuracy"].get<double>(), th);
     result["visual"] = meta;

@@ -58,6 +58,11 @@ struct TrainDetectorTask {
   int idle_clips = 80;         // synthesised "stand" clips for training (0 = none)
   bool progress = false;
   std::string command_line;
+  // The visual classifier's checkpoint (VISUAL_OUT/checkpoint.pt, written every minute and at
+  // each epoch's end): continue from it, keep it at the end, testing aid.
+  bool resume = false;
+  bool keep_checkpoint = false;
+  std::int64_t kill_after_step = -1;
 };
 
 // Returns {"text": meta, "visual": meta} for what was trained.

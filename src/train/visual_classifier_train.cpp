@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <csignal>
 #include <chrono>
 #include <cmath>
 #include <numeric>
@@ -19,6 +20,7 @@
 #include "oad2d/nn/checkpoint.hpp"
 #include "oad2d/nn/data_parallel_torch.hpp"
 #include "oad2d/nn/runtime.hpp"
+#include "oad2d/train/train_loop.hpp"
 #include "oad2d/train/distributed_training.hpp"
 
 namespace oad2d::detect {
@@ -64,7 +66,8 @@ VisualClassifier VisualClassifier::train(const std::vector<LabelledClip>& train_
                                          const std::vector<LabelledClip>& val_clips,
                                          const std::vector<std::string>& classes, const std::vector<bool>& abnormal,
                                          const std::vector<float>& mean, const std::vector<float>& std,
-                                         const VisualClassifierConfig& c, bool progress, nlohmann::json* log) {
+                                         const VisualClassifierConfig& c, bool progress, nlohmann::json* log,
+                                         const VisualTrainCheckpoint& checkpoint) {
   if (train_clips.empty()) throw UsageError("visual classifier: no training clips");
   if (classes.size() != abnormal.size() || classes.empty()) throw UsageError("visual classifier: bad class list");
   if (mean.size() != motion::kFeatureDim || std.size() != motion::kFeatureDim)
@@ -74,7 +77,6 @@ VisualClassifier VisualClassifier::train(const std::vector<LabelledClip>& train_
     throw UsageError("visual classifier: bad config " + c.to_json().dump());
   nn::ensure_torch_threads();
   torch::manual_seed(c.seed);
-  std::mt19937_64 rng(c.seed);
 
   VisualClassifier out;
   out.impl_->config = c;
@@ -100,96 +102,108 @@ VisualClassifier VisualClassifier::train(const std::vector<LabelledClip>& train_
 
   const train::TrainingRanks ranks = train::join_training(
       "train-detector", {{"config", c.to_json()}, {"classes", classes}, {"train_clips", train_clips.size()}}, c.batch);
-  if (ranks.distributed()) {
-    nn::broadcast_module(*ranks.group, *net);
-    // With dropout each rank draws its own masks; without, every rank keeps the one generator
-    // state so that the noise of the global batch is drawn once and shared out exactly.
-    if (c.dropout > 0 && ranks.rank > 0) torch::manual_seed(c.seed + 1000003ULL * static_cast<std::uint64_t>(ranks.rank));
-  }
+  if (ranks.distributed()) nn::broadcast_module(*ranks.group, *net);
   torch::optim::AdamW opt(net->parameters(), torch::optim::AdamWOptions(c.lr).weight_decay(c.weight_decay));
   const std::size_t n = train_clips.size();
   const std::int64_t steps_per_epoch = static_cast<std::int64_t>((n + c.batch - 1) / c.batch);
   const std::int64_t total_steps = steps_per_epoch * c.epochs;
-  std::int64_t step = 0;
-  std::optional<ProgressBar> bar;
-  if (progress && ranks.writes_files()) bar.emplace("train visual", total_steps, "steps");
-  nlohmann::json epochs = nlohmann::json::array();
+
+  // The run's state, resumable from checkpoint.path (nn/checkpoint.hpp) when one is given.
+  nn::CheckpointParts parts{{{"net", net.get()}}, {{"opt", &opt}}};
+  const nlohmann::json run_key = {{"config", c.to_json()}, {"classes", classes},
+                                  {"train_clips", n},      {"val_clips", val_clips.size()}};
+  nn::TrainingState st;
+  if (checkpoint.resume && !checkpoint.path.empty() && nn::checkpoint_exists(checkpoint.path)) {
+    if (nn::peek_checkpoint(checkpoint.path).config != run_key)
+      throw UsageError(checkpoint.path + ": the checkpoint was made with another configuration or other data; "
+                                         "remove it or rerun with the same flags");
+    st = nn::load_checkpoint(checkpoint.path, parts);
+    spdlog::info("visual classifier: resuming from {} (epoch {}, step {})", checkpoint.path, st.epoch + 1, st.step);
+  } else {
+    st.rng.seed(c.seed);
+    st.config = run_key;
+  }
+  ranks.check_same_start(st, checkpoint.path);
+  // With dropout each rank draws its own masks; without, every rank keeps the one generator
+  // state so that the noise of the global batch is drawn once and shared out exactly.
+  if (ranks.distributed() && c.dropout > 0 && ranks.rank > 0)
+    torch::manual_seed(c.seed + 1000003ULL * static_cast<std::uint64_t>(ranks.rank) + static_cast<std::uint64_t>(st.step));
+
   std::uniform_real_distribution<double> u01(0, 1);
-  for (int epoch = 0; epoch < c.epochs; ++epoch) {
+  nn::TrainLoopHooks hooks;
+  hooks.begin_epoch = [&](nn::TrainingState& s) {
+    s.data_order.resize(n);
+    std::iota(s.data_order.begin(), s.data_order.end(), 0);
+    std::shuffle(s.data_order.begin(), s.data_order.end(), s.rng);
+    return steps_per_epoch;
+  };
+  hooks.train_step = [&](nn::TrainingState& s, std::int64_t batch) {
     net->train();
-    std::vector<std::size_t> order(n);
-    std::iota(order.begin(), order.end(), 0);
-    std::shuffle(order.begin(), order.end(), rng);
-    double loss_sum = 0;
-    std::int64_t correct = 0, seen = 0;
-    const auto epoch_start = std::chrono::steady_clock::now();
-    for (std::size_t s = 0; s < n; s += static_cast<std::size_t>(c.batch)) {
-      std::vector<torch::Tensor> xs;
-      std::vector<std::int64_t> ys;
-      // Every rank draws the whole global batch's windows (one std::mt19937_64 everywhere) and
-      // cuts out and stretches only its shard's.
-      const std::size_t batch_end = std::min(n, s + static_cast<std::size_t>(c.batch));
-      const std::int64_t global_n = static_cast<std::int64_t>(batch_end - s);
-      const nn::Shard mine = ranks.shard(0, global_n);
-      std::int64_t global_len = 0;
-      for (std::size_t k = s; k < batch_end; ++k) {
-        const auto& cl = train_clips[order[k]];
-        const std::int64_t T = cl.features.frames;
-        // Draw the window before the stretch so that its label is the label of real rows.
-        const double sc = 1.0 + c.time_stretch * (2 * u01(rng) - 1);
-        const int lo = std::min(c.min_window_rows, c.window_rows);
-        const double want = lo + u01(rng) * (c.window_rows - lo);
-        const std::int64_t src_len = std::min<std::int64_t>(T, std::max<std::int64_t>(4, std::llround(want * sc)));
-        const std::int64_t b = T > src_len ? static_cast<std::int64_t>(u01(rng) * static_cast<double>(T - src_len + 1)) : 0;
-        const std::int64_t e = std::min(T, b + src_len);
-        const std::int64_t out_len = std::min<std::int64_t>(std::max<std::int64_t>(4, std::llround((e - b) / sc)), 2 * c.window_rows);
-        global_len = std::max(global_len, out_len);
-        const auto item = static_cast<std::int64_t>(k - s);
-        if (item < mine.begin || item >= mine.end) continue;
-        xs.push_back(stretch(clip_t[order[k]].narrow(0, b, e - b), out_len));
-        ys.push_back(window_class(cl.row_class, b, e, abnormal));
-      }
-      // The shard is padded as the whole batch would be; the noise is drawn for the whole
-      // batch and each rank takes its rows.
-      const auto my_rows = [&](const torch::Tensor& whole) { return whole.narrow(0, mine.begin, mine.size()); };
-      auto [x, m] = batch_of(xs, global_len);
-      if (c.noise > 0)
-        x = x + my_rows(torch::randn({global_n, global_len, motion::kFeatureDim})) * (c.noise * net->std) * m.unsqueeze(2);
-      if (c.pose_jitter > 0) {
-        // One offset per window over ric_data and rot_data (4:193).
-        auto off = torch::zeros({x.size(0), 1, motion::kFeatureDim});
-        off.narrow(2, motion::feature_layout::kRic, 189).copy_(my_rows(torch::randn({global_n, 1, 189})));
-        x = x + off * (c.pose_jitter * net->std) * m.unsqueeze(2);
-      }
-      const auto y = torch::tensor(ys, torch::kLong);
-      // Cosine learning-rate decay: a short schedule without a tuned step size.
-      const double lr = c.lr * 0.5 * (1 + std::cos(M_PI * static_cast<double>(step) / total_steps));
-      for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
-      opt.zero_grad();
-      std::vector<double> sums = {0, 0, 0};
-      if (mine.size() > 0) {  // an epoch's last batch may hold fewer items than there are ranks
-        const auto logits = net->forward(x, m);
-        const auto loss = F::cross_entropy(logits, y);
-        loss.backward();
-        sums = {loss.item<double>() * static_cast<double>(ys.size()),
-                static_cast<double>((logits.argmax(1) == y).sum().item<std::int64_t>()),
-                static_cast<double>(ys.size())};
-      }
-      if (ranks.distributed()) {
-        nn::allreduce_gradients(*ranks.group, net->parameters(), train::TrainingRanks::weight(mine.size(), global_n));
-        ranks.group->allreduce_sum(sums, "summing the step's loss");
-      }
-      opt.step();
-      loss_sum += sums[0];
-      correct += static_cast<std::int64_t>(sums[1]);
-      seen += static_cast<std::int64_t>(sums[2]);
-      ++step;
-      if (bar) bar->set(step);
+    const std::size_t first = static_cast<std::size_t>(batch * c.batch);
+    std::vector<torch::Tensor> xs;
+    std::vector<std::int64_t> ys;
+    // Every rank draws the whole global batch's windows (one std::mt19937_64 everywhere) and
+    // cuts out and stretches only its shard's.
+    const std::size_t batch_end = std::min(n, first + static_cast<std::size_t>(c.batch));
+    const std::int64_t global_n = static_cast<std::int64_t>(batch_end - first);
+    const nn::Shard mine = ranks.shard(0, global_n);
+    std::int64_t global_len = 0;
+    for (std::size_t k = first; k < batch_end; ++k) {
+      const std::size_t clip_index = static_cast<std::size_t>(s.data_order[k]);
+      const auto& cl = train_clips[clip_index];
+      const std::int64_t T = cl.features.frames;
+      // Draw the window before the stretch so that its label is the label of real rows.
+      const double sc = 1.0 + c.time_stretch * (2 * u01(s.rng) - 1);
+      const int lo = std::min(c.min_window_rows, c.window_rows);
+      const double want = lo + u01(s.rng) * (c.window_rows - lo);
+      const std::int64_t src_len = std::min<std::int64_t>(T, std::max<std::int64_t>(4, std::llround(want * sc)));
+      const std::int64_t b = T > src_len ? static_cast<std::int64_t>(u01(s.rng) * static_cast<double>(T - src_len + 1)) : 0;
+      const std::int64_t e = std::min(T, b + src_len);
+      const std::int64_t out_len = std::min<std::int64_t>(std::max<std::int64_t>(4, std::llround((e - b) / sc)), 2 * c.window_rows);
+      global_len = std::max(global_len, out_len);
+      const auto item = static_cast<std::int64_t>(k - first);
+      if (item < mine.begin || item >= mine.end) continue;
+      xs.push_back(stretch(clip_t[clip_index].narrow(0, b, e - b), out_len));
+      ys.push_back(window_class(cl.row_class, b, e, abnormal));
     }
-    nlohmann::json e = {{"epoch", epoch + 1}, {"train_loss", loss_sum / seen},
-                        {"train_accuracy", static_cast<double>(correct) / seen},
-                        {"train_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - epoch_start).count()}};
-    if (!val_x.empty() && (epoch + 1 == c.epochs || (epoch + 1) % 5 == 0)) {
+    // The shard is padded as the whole batch would be; the noise is drawn for the whole
+    // batch and each rank takes its rows.
+    const auto my_rows = [&](const torch::Tensor& whole) { return whole.narrow(0, mine.begin, mine.size()); };
+    auto [x, m] = batch_of(xs, global_len);
+    if (c.noise > 0)
+      x = x + my_rows(torch::randn({global_n, global_len, motion::kFeatureDim})) * (c.noise * net->std) * m.unsqueeze(2);
+    if (c.pose_jitter > 0) {
+      // One offset per window over ric_data and rot_data (4:193).
+      auto off = torch::zeros({x.size(0), 1, motion::kFeatureDim});
+      off.narrow(2, motion::feature_layout::kRic, 189).copy_(my_rows(torch::randn({global_n, 1, 189})));
+      x = x + off * (c.pose_jitter * net->std) * m.unsqueeze(2);
+    }
+    const auto y = torch::tensor(ys, torch::kLong);
+    // Cosine learning-rate decay: a short schedule without a tuned step size.
+    const double lr = c.lr * 0.5 * (1 + std::cos(M_PI * static_cast<double>(s.step) / total_steps));
+    for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
+    opt.zero_grad();
+    std::vector<double> sums = {0, 0, 0};
+    if (mine.size() > 0) {  // an epoch's last batch may hold fewer items than there are ranks
+      const auto logits = net->forward(x, m);
+      const auto loss = F::cross_entropy(logits, y);
+      loss.backward();
+      sums = {loss.item<double>() * static_cast<double>(ys.size()),
+              static_cast<double>((logits.argmax(1) == y).sum().item<std::int64_t>()),
+              static_cast<double>(ys.size())};
+    }
+    if (ranks.distributed()) {
+      nn::allreduce_gradients(*ranks.group, net->parameters(), train::TrainingRanks::weight(mine.size(), global_n));
+      ranks.group->allreduce_sum(sums, "summing the step's loss");
+    }
+    opt.step();
+    if (checkpoint.kill_after_step >= 0 && s.step + 1 == checkpoint.kill_after_step) std::raise(SIGKILL);
+    return nn::Metrics{{"loss_sum", sums[0]}, {"correct", sums[1]}, {"windows", sums[2]}};
+  };
+  hooks.end_epoch = [&](nn::TrainingState& s, std::int64_t epoch) {
+    const double seen = std::max(1.0, s.epoch_sums["windows"]);
+    nlohmann::json e = {{"train_loss", s.epoch_sums["loss_sum"] / seen}, {"train_accuracy", s.epoch_sums["correct"] / seen}};
+    if (ranks.writes_files() && !val_x.empty() && (epoch + 1 == c.epochs || (epoch + 1) % 5 == 0)) {
       net->eval();
       const auto lg = logits_of(net, val_x);
       const auto y = torch::tensor(val_y, torch::kLong);
@@ -198,9 +212,16 @@ VisualClassifier VisualClassifier::train(const std::vector<LabelledClip>& train_
       spdlog::info("visual classifier epoch {}: train loss {:.3f}, val accuracy {:.3f}", epoch + 1,
                    e["train_loss"].get<double>(), e["val_accuracy"].get<double>());
     }
-    epochs.push_back(e);
-  }
-  if (bar) bar->finish();
+    return e;
+  };
+  if (!checkpoint.path.empty() && ranks.writes_files())
+    hooks.save = [&](const nn::TrainingState& s) { nn::save_checkpoint(checkpoint.path, parts, s); };
+  nn::TrainLoopOptions lo;
+  lo.epochs = c.epochs;
+  lo.label = "train visual";
+  lo.checkpoint_every_seconds = checkpoint.every_seconds;
+  lo.progress = progress && ranks.writes_files();
+  nn::run_train_loop(lo, hooks, st);
   net->eval();
   if (!val_x.empty()) {
     // Temperature scaling on the validation windows (golden section over ln T in [−3, 3]).
@@ -218,7 +239,7 @@ VisualClassifier VisualClassifier::train(const std::vector<LabelledClip>& train_
     }
     out.impl_->temperature = std::exp((lo + hi) / 2);
   }
-  if (log) *log = epochs;
+  if (log) *log = st.log;
   return out;
 }
 

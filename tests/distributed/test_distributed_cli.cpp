@@ -289,6 +289,42 @@ TEST(DistributedEvalVideos, TwoRanksWriteTheTableOfOneAlsoWhenARankDiesMidClip) 
   EXPECT_EQ(table_of(dir.file("killed/results.json")), table);
 }
 
+TEST_F(DistributedCli, AKilledVisualDetectorRankStopsTheOtherAndTheRunResumesOnOneRank) {
+  auto r = run_cli(with({"-q", "--threads", "1"}, with(m2t_args(file("motion"), file("vq"), "1"), {"--out", file("m2t-v")})));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<std::string> args = {"train-detector", "--data", file("motion"), "--m2t", file("m2t-v"),
+                                         "--vqvae", file("vq"), "--epochs", "3", "--width", "8", "--seed", "3",
+                                         "--visual-dropout", "0"};
+  const auto whole = run_cli(with({"-q", "--threads", "1"}, with(args, {"--visual-out", file("vis-whole")})));
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  const auto log = read_json(file("vis-whole") + "/meta.json")["train_log"];
+  ASSERT_EQ(log.size(), 3u);
+  const int per_epoch = log[0]["step"].get<int>();
+  EXPECT_FALSE(fs::exists(file("vis-whole") + "/checkpoint.pt")) << "removed once the model is written";
+
+  // Rank 1 dies one step into the second epoch; rank 0 holds the first epoch's checkpoint.
+  const std::string out = file("vis-killed");
+  const int port = free_port();
+  const auto rank = [&](int k, const std::vector<std::string>& extra) {
+    std::vector<std::string> argv = {"env", "WORLD_SIZE=2", "RANK=" + std::to_string(k), "MASTER_ADDR=127.0.0.1",
+                                     "MASTER_PORT=" + std::to_string(port), cli_path(), "-q", "--threads", "1"};
+    return with(with(argv, args), with({"--visual-out", out}, extra));
+  };
+  ChildProcess r0(rank(0, {}), file("vrank0.log"));
+  ChildProcess r1(rank(1, {"--debug-kill-after-step", std::to_string(per_epoch + 1)}), file("vrank1.log"));
+  EXPECT_EQ(r1.wait(), 128 + SIGKILL);
+  EXPECT_EQ(r0.wait(), 1) << read_text(file("vrank0.log"));
+  EXPECT_NE(read_text(file("vrank0.log")).find("another rank has probably stopped"), std::string::npos);
+  const auto st = oad2d::nn::peek_checkpoint(out + "/checkpoint.pt");
+  EXPECT_EQ(st.epoch, 1);
+  EXPECT_EQ(st.step, per_epoch);
+  EXPECT_FALSE(fs::exists(out + "/visual_model.pt"));
+
+  const auto resumed = run_cli(with({"-q", "--threads", "1"}, with(args, {"--visual-out", out, "--resume"})));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  expect_same_weights(out + "/visual_model.pt", file("vis-whole") + "/visual_model.pt");
+}
+
 TEST(Launcher, AFailingRankStopsTheOthersAndGivesItsStatus) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto r = run_command({launcher(), "2", "bash", "-c", "if [ \"$RANK\" = 1 ]; then exit 7; fi; sleep 60"});

@@ -17,6 +17,7 @@ packages=(
   libcpp-httplib-dev libssl-dev ca-certificates
   libmosquitto-dev libyaml-cpp-dev  # oad2d watch: MQTT alerts, YAML camera configs
   libgloo-dev  # c10d's Gloo process group headers: distributed training and eval-videos (docs/distributed.md)
+  clang  # libFuzzer + sanitizers for the parser harnesses (scripts/fuzz.sh, docs/hardening.md)
   libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev
   opencv-doc
   python3 python3-numpy python3-sklearn python3-jsonschema

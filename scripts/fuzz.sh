@@ -4,8 +4,8 @@
 #   scripts/fuzz.sh [SECONDS_EACH] [WORK_DIR]      (default 60 s each, /tmp/oad2d-fuzz)
 #
 # Builds build-fuzz/ with Debian's clang (-DOAD2D_FUZZ=ON: ASan + UBSan + libFuzzer) when
-# needed, runs the harnesses two at a time from the seeds in tests/fuzz/corpus/<name>/ (read
-# only; what the fuzzer finds goes to WORK_DIR/corpus/<name>/), with a 10 s per-input timeout
+# needed, runs the harnesses two at a time from their seeds (read only: tests/fuzz/corpus/<name>/,
+# or the parser's own test data; finds go to WORK_DIR/corpus/<name>/), with a 10 s per-input timeout
 # and a 2 GiB memory limit (so that a small input that makes us allocate gigabytes counts as a
 # bug), and prints one line per harness: runs, executions per second, corpus size, crashes.
 # A crash, hang or out-of-memory input is written to WORK_DIR/artifacts/<name>/ and makes the
@@ -23,10 +23,19 @@ if [[ ! -f $build/build.ninja ]]; then
 fi
 ninja -C "$build" "${harnesses[@]/#/fuzz_}" >/dev/null || exit 2
 
+# Where each harness's seeds are: the parsers' test data where the tests have some.
+seeds_of() {
+  case $1 in
+    ntu_skeleton) echo "$here/tests/data/ntu" ;;
+    bvh) echo "$here/tests/data/bvh" ;;
+    *) echo "$here/tests/fuzz/corpus/$1" ;;
+  esac
+}
+
 run_one() {  # NAME
   local name=$1
   mkdir -p "$work/corpus/$name" "$work/artifacts/$name"
-  "$build/tests/fuzz/fuzz_$name" "$work/corpus/$name" "$here/tests/fuzz/corpus/$name" \
+  "$build/tests/fuzz/fuzz_$name" "$work/corpus/$name" "$(seeds_of "$name")" \
     -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
     -artifact_prefix="$work/artifacts/$name/" >"$work/$name.log" 2>&1
   local rc=$?

@@ -1,5 +1,5 @@
 # One libFuzzer binary per parser (fuzz_target.hpp says what counts as a bug). Seeds:
-# tests/fuzz/corpus/<name>/. Built only with -DOAD2D_FUZZ=ON by clang; run by scripts/fuzz.sh.
+# tests/fuzz/corpus/<name>/, or tests/data/{ntu,bvh} (scripts/fuzz.sh). Built only with -DOAD2D_FUZZ=ON by clang; run by scripts/fuzz.sh.
 set(harnesses
   npy:oad2d_core
   npz:oad2d_core

@@ -46,8 +46,7 @@ void run(EvalVideosArgs& a) {
     const nlohmann::json key = {{"manifest", oad2d::eval::sha256_file(o.manifest)}, {"clips", o.clips_dir},
                                 {"analyze", o.analyze_args}, {"splits", o.only_splits}, {"rescore", o.rescore},
                                 {"reports", o.reports}};
-    queue = std::make_unique<oad2d::train::StoreClipQueue>(oad2d::nn::join_run("eval-videos", key),
-                                                          oad2d::train::lost_after_from_env());
+    queue = std::make_unique<oad2d::train::StoreClipQueue>(oad2d::nn::join_run("eval-videos", key));
     o.queue = queue.get();
   }
   const auto r = oad2d::eval::run_video_benchmark(o);

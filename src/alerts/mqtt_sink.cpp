@@ -23,6 +23,7 @@
 #include <spdlog/spdlog.h>
 
 #include "oad2d/core/error.hpp"
+#include "oad2d/core/runtime.hpp"
 
 namespace oad2d::alerts {
 
@@ -79,9 +80,8 @@ void validate(const MqttOptions& o) {
 }
 
 std::string default_client_id() {
-  char host[256] = {};
-  if (gethostname(host, sizeof host - 1) != 0 || host[0] == '\0') std::strcpy(host, "host");
-  return "oad2d-" + mqtt_topic_segment(host) + "-" + std::to_string(getpid());
+  const std::string host = oad2d::host_name();
+  return "oad2d-" + mqtt_topic_segment(host.empty() ? "host" : host) + "-" + std::to_string(getpid());
 }
 
 // libmosquitto's text of an error as a log phrase: "connection refused", not "Connection refused.".

@@ -1,5 +1,7 @@
 #include "oad2d/core/runtime.hpp"
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <thread>
 
@@ -49,6 +51,12 @@ BlasInfo detect_blas(const std::string& libblas_path) {
   if (ec) info.path = link;
   info.backend = classify(info.path);
   return info;
+}
+
+std::string host_name() {
+  char buf[256] = {};
+  if (::gethostname(buf, sizeof buf - 1) != 0) return "";
+  return buf;
 }
 
 int hardware_threads() {

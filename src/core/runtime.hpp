@@ -17,6 +17,7 @@ struct BlasInfo {
 // `libblas_path` overrides the looked-up file (tests).
 BlasInfo detect_blas(const std::string& libblas_path = "");
 int hardware_threads();  // ≥ 1
+std::string host_name();  // this machine's name (gethostname), "" when it cannot be read
 // Logs a warning through spdlog when the reference BLAS is in use; returns the info.
 BlasInfo warn_if_reference_blas();
 

@@ -26,6 +26,7 @@
 #include "oad2d/core/error.hpp"
 #include "oad2d/core/model_dir.hpp"
 #include "oad2d/core/progress.hpp"
+#include "oad2d/core/runtime.hpp"
 #include "oad2d/core/task_pool.hpp"
 #include "oad2d/core/version.hpp"
 
@@ -76,10 +77,10 @@ class Sha256 {
 
 Json read_json(const fs::path& path) { return Json::parse(read_file(path.string())); }
 
+// This machine's name as part of a folder name.
 std::string this_host() {
-  char buf[256] = {0};
-  if (gethostname(buf, sizeof buf - 1) != 0 || !buf[0]) return "localhost";
-  std::string h = buf;
+  std::string h = host_name();
+  if (h.empty()) return "localhost";
   for (char& c : h)
     if (c == '/' || c == '@') c = '_';
   return h;
@@ -246,11 +247,7 @@ class BenchmarkRunner {
     TaskPool pool(std::max(1, o_.jobs));
     pool.run(clips.size(), [&](std::size_t i, int) {
       if (stop_) return;  // analyze rejected its options: the run ends
-      try {
-        outcomes_[i] = judge(*clips[i]);
-      } catch (const std::exception& e) {  // one clip's trouble (I/O, a strange result) is that clip's
-        outcomes_[i] = failed_clip(*clips[i], e.what());
-      }
+      outcomes_[i] = judge_safely(*clips[i]);
       bar.advance();
       log_clip(outcomes_[i], clips.size());
     });
@@ -323,6 +320,7 @@ class BenchmarkRunner {
     return order;
   }
 
+  // judge(), where one clip's trouble (I/O, a strange result) is that clip's.
   ClipOutcome judge_safely(const VideoClip& clip) {
     try {
       return judge(clip);

@@ -17,6 +17,7 @@
 #include <spdlog/spdlog.h>
 
 #include "oad2d/core/error.hpp"
+#include "oad2d/core/runtime.hpp"
 #include "oad2d/nn/data_parallel_torch.hpp"
 
 namespace oad2d::nn {
@@ -50,12 +51,6 @@ bool is_loopback(const std::string& host) {
   return host == "localhost" || host.rfind("127.", 0) == 0 || host == "::1";
 }
 
-std::string host_name() {
-  char buf[256] = {0};
-  if (::gethostname(buf, sizeof buf - 1) != 0) return "?";
-  return buf;
-}
-
 }  // namespace
 
 std::string first_line(const std::string& text) {
@@ -74,6 +69,7 @@ DistEnv dist_env_from(const std::function<const char*(const char*)>& getenv_fn) 
   if (const char* l = get("LOCAL_RANK")) e.local_rank = static_cast<int>(parse_whole("LOCAL_RANK", l, 0, 65535));
   if (const char* t = get("OAD2D_DIST_CONNECT_TIMEOUT")) e.connect_timeout_s = parse_seconds("OAD2D_DIST_CONNECT_TIMEOUT", t);
   if (const char* t = get("OAD2D_DIST_TIMEOUT")) e.op_timeout_s = parse_seconds("OAD2D_DIST_TIMEOUT", t);
+  if (const char* t = get("OAD2D_DIST_LOST_AFTER")) e.lost_after_s = parse_seconds("OAD2D_DIST_LOST_AFTER", t);
   if (const char* a = get("TORCHELASTIC_USE_AGENT_STORE")) e.agent_store = std::string(a) == "True" || std::string(a) == "1";
   if (const char* c = get("TORCHELASTIC_RESTART_COUNT"))
     e.restart = static_cast<int>(parse_whole("TORCHELASTIC_RESTART_COUNT", c, 0, 1 << 30));
@@ -150,7 +146,7 @@ struct ProcessGroup::Impl {
   // Every rank announces itself; all wait for all and compare what they were started with.
   void rendezvous(const nlohmann::json& run_key) {
     const nlohmann::json me = {{"rank", env.rank}, {"world", env.world},  {"job", job},
-                               {"key", run_key},   {"host", host_name()}, {"pid", static_cast<long>(::getpid())}};
+                               {"key", run_key},   {"host", oad2d::host_name().empty() ? "?" : oad2d::host_name()}, {"pid", static_cast<long>(::getpid())}};
     if (store->add(fmt::format("claim/{}", env.rank), 1) > 1)
       throw UsageError(fmt::format("distributed {}: another process was started with RANK={} too", who(), env.rank));
     store->set(fmt::format("rank/{}", env.rank), bytes_of(me.dump()));

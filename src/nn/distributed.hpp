@@ -43,6 +43,7 @@ struct DistEnv {
   int master_port = 29500;
   double connect_timeout_s = 120;  // OAD2D_DIST_CONNECT_TIMEOUT
   double op_timeout_s = 1800;      // OAD2D_DIST_TIMEOUT
+  double lost_after_s = 30;        // OAD2D_DIST_LOST_AFTER: eval-videos, a rank without heartbeat for this long
   // Under torchrun (TORCHELASTIC_USE_AGENT_STORE=True) its agent already serves the store on
   // MASTER_PORT: rank 0 connects to it like every other rank. TORCHELASTIC_RESTART_COUNT
   // keeps a restarted group's keys apart from those of the attempt before.

@@ -218,25 +218,24 @@ QuantizerOutput QuantizerImpl::forward(const torch::Tensor& z) {
   out.codebook_loss = ema ? torch::zeros({}, x.options()) : F::mse_loss(x.detach(), e);
   torch::Tensor counts;
   if (is_training()) {
-    if (ema && ranks) {
-      // The whole batch's statistics and reset rows, in one exchange.
+    if (ema) {
       auto [batch_sum, batch_count] = code_statistics(x.detach(), idx, cfg.codebook_size);
-      auto stats = torch::cat({batch_sum, batch_count.unsqueeze(1)}, 1);
-      torch::Tensor rows;
-      if (cfg.reset_dead_codes) {
-        rows = random_rows_of_ranks(x.detach(), cfg.codebook_size, *ranks, &stats);
-      } else {
-        ranks->sum(stats);
-        rows = torch::zeros_like(codebook);
+      torch::Tensor rows = cfg.reset_dead_codes ? torch::Tensor() : torch::zeros_like(codebook);
+      if (ranks) {
+        // The whole batch's statistics and reset rows, in one exchange.
+        auto stats = torch::cat({batch_sum, batch_count.unsqueeze(1)}, 1);
+        if (cfg.reset_dead_codes)
+          rows = random_rows_of_ranks(x.detach(), cfg.codebook_size, *ranks, &stats);
+        else
+          ranks->sum(stats);
+        batch_sum = stats.narrow(1, 0, batch_sum.size(1));
+        batch_count = stats.select(1, batch_sum.size(1)).contiguous();
+      } else if (cfg.reset_dead_codes) {
+        rows = random_rows(x.detach(), cfg.codebook_size);
       }
-      counts = stats.select(1, stats.size(1) - 1).contiguous();
-      ema_apply(codebook, code_sum, code_count, stats.narrow(1, 0, stats.size(1) - 1), counts, cfg.ema_decay,
-                cfg.reset_dead_codes, cfg.dead_code_threshold, rows);
-    } else if (ema) {
-      const auto rows = cfg.reset_dead_codes ? random_rows(x.detach(), cfg.codebook_size)
-                                             : torch::zeros_like(codebook);
-      counts = ema_update(codebook, code_sum, code_count, x.detach(), idx, cfg.ema_decay,
-                          cfg.reset_dead_codes, cfg.dead_code_threshold, rows);
+      ema_apply(codebook, code_sum, code_count, batch_sum, batch_count, cfg.ema_decay, cfg.reset_dead_codes,
+                cfg.dead_code_threshold, rows);
+      counts = batch_count;
     } else {
       torch::NoGradGuard no_grad;
       counts = torch::bincount(idx, {}, cfg.codebook_size).to(x.dtype());

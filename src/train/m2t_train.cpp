@@ -41,15 +41,24 @@ struct Batch {
   std::int64_t tokens = 0;
 };
 
+// Words of a caption that fit the position table (max_text_len − 1; <sos>/<eos> take the last).
+std::size_t kept_words(const M2TModel& model, const std::vector<int>& words) {
+  return std::min(words.size(), static_cast<std::size_t>(model.config().max_text_len - 1));
+}
+
+// Target tokens of a caption in the loss: its kept words and <eos>.
+std::int64_t target_tokens(const M2TModel& model, const std::vector<int>& words) {
+  return static_cast<std::int64_t>(kept_words(model, words)) + 1;
+}
+
 // Decoder input <sos> w… and target w… <eos>, both padded with <pad>; words beyond
 // max_text_len - 1 are cut so that input and target fit the position table.
 Batch make_batch(const M2TModel& model, const std::vector<std::vector<int>>& codes,
                  const std::vector<const std::vector<int>*>& words) {
   Batch b;
   b.motion = detail::motion_batch(model, codes);
-  const auto max_words = static_cast<std::size_t>(model.config().max_text_len - 1);
   std::size_t longest = 0;
-  for (const auto* w : words) longest = std::max(longest, std::min(w->size(), max_words));
+  for (const auto* w : words) longest = std::max(longest, kept_words(model, *w));
   const auto n = static_cast<int64_t>(words.size()), l = static_cast<int64_t>(longest + 1);
   b.text_in = torch::full({n, l}, Vocabulary::kPad, torch::kInt64);
   b.target = torch::full({n, l}, Vocabulary::kPad, torch::kInt64);
@@ -57,14 +66,14 @@ Batch make_batch(const M2TModel& model, const std::vector<std::vector<int>>& cod
   auto tg = b.target.accessor<int64_t, 2>();
   for (int64_t r = 0; r < n; ++r) {
     const auto& w = *words[static_cast<std::size_t>(r)];
-    const std::size_t m = std::min(w.size(), max_words);
+    const std::size_t m = kept_words(model, w);
     in[r][0] = Vocabulary::kSos;
     for (std::size_t i = 0; i < m; ++i) {
       in[r][static_cast<int64_t>(i) + 1] = w[i];
       tg[r][static_cast<int64_t>(i)] = w[i];
     }
     tg[r][static_cast<int64_t>(m)] = Vocabulary::kEos;
-    b.tokens += static_cast<std::int64_t>(m) + 1;
+    b.tokens += target_tokens(model, w);
   }
   return b;
 }
@@ -303,11 +312,10 @@ FitResult fit_m2t(M2TModel& model, const std::vector<M2TSample>& train, const st
       std::vector<std::vector<int>> codes;
       std::vector<const std::vector<int>*> words;
       std::int64_t global_tokens = 0;
-      const auto max_words = static_cast<std::size_t>(mc.max_text_len - 1);
       for (std::int64_t i = first; i < last; ++i) {
         const auto& s = train[static_cast<std::size_t>(st.data_order[static_cast<std::size_t>(i)])];
         auto dropped = drop_tokens(s.codes, config.token_drop, mc.motion_codes, st.rng);
-        global_tokens += static_cast<std::int64_t>(std::min(s.words.size(), max_words)) + 1;  // as make_batch counts
+        global_tokens += target_tokens(model, s.words);
         if (i < mine.begin || i >= mine.end) continue;
         codes.push_back(std::move(dropped));
         words.push_back(&s.words);

@@ -6,7 +6,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include "oad2d/core/error.hpp"
 
 namespace oad2d::train {
 namespace {
@@ -15,17 +14,8 @@ std::string key(const char* what, std::size_t p) { return std::string("clips/") 
 
 }  // namespace
 
-double lost_after_from_env() {
-  const char* v = std::getenv("OAD2D_DIST_LOST_AFTER");
-  if (!v || !*v) return 30.0;
-  char* end = nullptr;
-  const double s = std::strtod(v, &end);
-  if (end == v || *end || !(s > 0)) throw UsageError(std::string("OAD2D_DIST_LOST_AFTER=") + v + ": expected seconds > 0");
-  return s;
-}
-
-StoreClipQueue::StoreClipQueue(std::shared_ptr<nn::ProcessGroup> group, double lost_after_s)
-    : group_(std::move(group)), lost_after_s_(lost_after_s) {
+StoreClipQueue::StoreClipQueue(std::shared_ptr<nn::ProcessGroup> group)
+    : group_(std::move(group)), lost_after_s_(group_->env().lost_after_s) {
   beat();
   heartbeat_ = std::thread([this] {
     std::unique_lock<std::mutex> lock(beat_mutex_);

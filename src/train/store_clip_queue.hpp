@@ -3,8 +3,8 @@
 // the run's c10d TCPStore (nn/distributed.hpp). Store keys: "clips/next" (the claim counter),
 // "clips/claimed/<p>" (the rank that took position p), "clips/posted/<p>" (its outcome) and
 // "alive/<rank>" (a heartbeat counter each rank bumps twice a second from a thread of its own).
-// A claimer whose heartbeat has not moved for `lost_after_s` (OAD2D_DIST_LOST_AFTER, default
-// 30 s) is lost.
+// A claimer whose heartbeat has not moved for the group's DistEnv::lost_after_s
+// (OAD2D_DIST_LOST_AFTER, default 30 s) is lost.
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -20,7 +20,7 @@ namespace oad2d::train {
 
 class StoreClipQueue : public eval::SharedClipQueue {
  public:
-  StoreClipQueue(std::shared_ptr<nn::ProcessGroup> group, double lost_after_s);
+  explicit StoreClipQueue(std::shared_ptr<nn::ProcessGroup> group);
   ~StoreClipQueue() override;
   StoreClipQueue(const StoreClipQueue&) = delete;
   StoreClipQueue& operator=(const StoreClipQueue&) = delete;
@@ -46,8 +46,5 @@ class StoreClipQueue : public eval::SharedClipQueue {
   std::condition_variable beat_cv_;
   std::thread heartbeat_;
 };
-
-// OAD2D_DIST_LOST_AFTER's seconds (default 30; UsageError for a value that is not > 0).
-double lost_after_from_env();
 
 }  // namespace oad2d::train

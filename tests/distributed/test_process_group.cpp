@@ -70,6 +70,7 @@ TEST(DistEnv, ReadsTorchrunsVariables) {
   const DistEnv e = dist_env_from(env_map({{"WORLD_SIZE", "4"}, {"RANK", "3"}, {"LOCAL_RANK", "1"},
                                            {"MASTER_ADDR", "node0"}, {"MASTER_PORT", "29511"},
                                            {"OAD2D_DIST_CONNECT_TIMEOUT", "7.5"}, {"OAD2D_DIST_TIMEOUT", "60"},
+                                           {"OAD2D_DIST_LOST_AFTER", "2"},
                                            {"TORCHELASTIC_USE_AGENT_STORE", "True"}, {"TORCHELASTIC_RESTART_COUNT", "2"}}));
   EXPECT_TRUE(e.agent_store);
   EXPECT_EQ(e.restart, 2);
@@ -81,6 +82,7 @@ TEST(DistEnv, ReadsTorchrunsVariables) {
   EXPECT_EQ(e.master_port, 29511);
   EXPECT_DOUBLE_EQ(e.connect_timeout_s, 7.5);
   EXPECT_DOUBLE_EQ(e.op_timeout_s, 60);
+  EXPECT_DOUBLE_EQ(e.lost_after_s, 2);
 }
 
 TEST(DistEnv, RefusesWhatTorchrunWouldNotSet) {
@@ -98,6 +100,7 @@ TEST(DistEnv, RefusesWhatTorchrunWouldNotSet) {
   EXPECT_TRUE(refused({{"WORLD_SIZE", "2"}, {"RANK", "0"}, {"MASTER_ADDR", "a"}}, "MASTER_PORT"));
   EXPECT_TRUE(refused({{"WORLD_SIZE", "2"}, {"MASTER_ADDR", "a"}, {"MASTER_PORT", "70000"}}, "MASTER_PORT=70000"));
   EXPECT_TRUE(refused({{"OAD2D_DIST_TIMEOUT", "-1"}}, "OAD2D_DIST_TIMEOUT"));
+  EXPECT_TRUE(refused({{"OAD2D_DIST_LOST_AFTER", "soon"}}, "OAD2D_DIST_LOST_AFTER"));
 }
 
 TEST(Shard, SplitsABatchContiguouslyInRankOrder) {

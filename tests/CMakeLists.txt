@@ -33,7 +33,7 @@ oad2d_test(skeleton LIBS oad2d_skeleton)
 oad2d_test(eval LIBS oad2d_eval)
 oad2d_test(alerts LIBS oad2d_alerts)
 # Suites whose stage has a trainer in src/train/ test it too, so they link oad2d_train.
-oad2d_test(language LIBS oad2d_language oad2d_train)
+oad2d_test(language LIBS oad2d_language oad2d_train oad2d_synth)
 oad2d_test(motion LIBS oad2d_motion)
 oad2d_test(datasets LIBS oad2d_datasets)
 oad2d_test(synth LIBS oad2d_synth)

@@ -9,6 +9,7 @@
 #include "oad2d/core/error.hpp"
 #include "oad2d/core/model_dir.hpp"
 #include "oad2d/language/m2t_model.hpp"
+#include "oad2d/motion/vertical_course.hpp"
 #include "oad2d/motion/windows.hpp"
 #include "oad2d/nn/checkpoint.hpp"
 #include "oad2d/tokens/vqvae.hpp"
@@ -35,6 +36,13 @@ ModelIdentity identify(const std::string& dir, const std::string& file) {
 std::int64_t seconds_to_rows(double s) { return static_cast<std::int64_t>(std::llround(s * Describer::kFps)); }
 
 }  // namespace
+
+const std::vector<std::string>& rising_lemmas() {
+  static const std::vector<std::string> lemmas = {"rise", "stand", "get", "jump", "leap"};
+  return lemmas;
+}
+
+bool only_descends(double drop_m, double rise_m) { return drop_m >= kDescentDropM && rise_m <= kDescentRiseM; }
 
 std::vector<std::pair<std::int64_t, std::int64_t>> plan_describe_windows(std::int64_t rows, std::int64_t window,
                                                                          std::int64_t stride, std::int64_t min_rows) {
@@ -63,6 +71,7 @@ struct Describer::Impl {
   M2TModel model;
   ModelIdentity m2t_id, vq_id;
   int batch = 32;
+  bool direction_guard = true;
 };
 
 Describer::Describer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -98,6 +107,28 @@ std::vector<std::pair<std::int64_t, std::int64_t>> Describer::plan(std::int64_t 
 }
 
 namespace {
+
+// A descent's words: when `h` holds a rising lemma, decode again with every rising lemma of
+// the vocabulary banned and put the result in `h`. Returns the lemmas banned (none when the
+// words were already right).
+std::vector<std::string> guard_descent(const M2TModel& model, const std::vector<int>& codes,
+                                       const DecodeOptions& d, Hypothesis& h) {
+  const std::vector<std::string> said = model.words(h.tokens);
+  const auto& rising = rising_lemmas();
+  const bool contradicts = std::any_of(said.begin(), said.end(), [&](const std::string& w) {
+    return std::find(rising.begin(), rising.end(), w) != rising.end();
+  });
+  if (!contradicts) return {};
+  DecodeOptions banned = d;
+  std::vector<std::string> excluded;
+  for (const auto& lemma : rising)
+    if (model.vocabulary().contains(lemma)) {
+      banned.banned.push_back(model.vocabulary().id(lemma));
+      excluded.push_back(lemma);
+    }
+  h = model.describe(codes, banned);
+  return excluded;
+}
 
 void check_features(const motion::Features& f) {
   if (f.frames < 0 || f.data.size() != static_cast<std::size_t>(f.frames) * kFeatureWidth)
@@ -163,7 +194,14 @@ std::vector<WindowDescription> Describer::describe_windows(const std::vector<Mot
     }
     for (std::size_t k = 0; k < codes.size(); ++k) {
       const MotionWindow& mw = windows[first + k];
+      const motion::VerticalCourse course = motion::vertical_course(motion::pelvis_above_feet(clips[k]));
+      std::vector<std::string> excluded;
+      if (impl_->direction_guard && only_descends(course.drop_m, course.rise_m))
+        excluded = guard_descent(model, codes[k], d, hyps[k]);
       WindowDescription w;
+      w.drop_m = course.drop_m;
+      w.rise_m = course.rise_m;
+      w.excluded_words = std::move(excluded);
       w.begin_row = mw.begin;
       w.end_row = mw.end;
       w.start_s = static_cast<double>(mw.begin) / kFps;
@@ -177,6 +215,8 @@ std::vector<WindowDescription> Describer::describe_windows(const std::vector<Mot
   }
   return out;
 }
+
+void Describer::set_direction_guard(bool on) { impl_->direction_guard = on; }
 
 void Describer::set_batch_size(int windows) {
   if (windows < 1) throw UsageError("describe: the batch size must be >= 1");

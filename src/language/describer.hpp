@@ -22,6 +22,15 @@
 // decoder); otherwise a beam search per window. Results are the same as decoding each window
 // alone, to float round-off.
 //
+// Direction: a window whose body only goes down (the pelvis, above the lowest foot, drops ≥
+// kDescentDropM and never climbs more than kDescentRiseM: motion/vertical_course.hpp) is never
+// put in words of rising. When its greedy or beam words hold one of kRisingLemmas ("rise",
+// "stand", "get" as in "gets up", "jump", "leap"), the window is decoded again with those words
+// banned, and WindowDescription::excluded_words says so. The describer learned words from
+// posture sequences, and a forward lean with bent knees starts a stand-up as well as a fall;
+// the motion's direction is measured, so the words may not contradict it (issue #20).
+// set_direction_guard(false) turns this off (to measure what it changes).
+//
 // Errors: load — a missing folder/model file, a corrupt file or an M2T model made for a
 // different codebook size → InputError naming the file. describe — features whose data size is
 // not frames × 263 → InputError("features", …); a non-finite window/stride, a window or stride
@@ -61,7 +70,20 @@ struct WindowDescription {
   std::vector<std::string> words;       // the generated word tokens, <eos> excluded
   std::vector<int> tokens;              // the window's VQ-VAE motion tokens
   double log_prob = 0;                  // summed natural-log probability of the words (+ <eos>)
+  // The direction guard (above): the pelvis course over the window, and the words kept out of
+  // it because they read a descent as rising (empty when nothing was excluded).
+  double drop_m = 0, rise_m = 0;
+  std::vector<std::string> excluded_words;
 };
+
+// The direction guard's limits and words. Where the numbers come from (synthetic corpus, 4-s
+// windows every 2 s, docs/models.md "Direction"): a descent-only window is 0 of 44 stand-up
+// windows and 0 of 45 jump windows, against 0.88 of the falls' and 0.94 of the sit-downs'; a
+// walk's bob climbs at most 0.17 m, so it is never descent-only either.
+constexpr double kDescentDropM = 0.25;  // metres the pelvis must drop ...
+constexpr double kDescentRiseM = 0.10;  // ... while climbing no more than this
+const std::vector<std::string>& rising_lemmas();
+bool only_descends(double drop_m, double rise_m);
 
 // Which model file produced a result (for result files): the folder, its model.pt and that
 // file's size and CRC-32 (the same numbers meta.json's "model_file" records).
@@ -104,6 +126,8 @@ class Describer {
   // Windows decoded together by greedy decoding (default 32; ≥ 1, else UsageError).
   void set_batch_size(int windows);
   int batch_size() const;
+  // The direction guard (above), on by default.
+  void set_direction_guard(bool on);
 
   int frames_per_token() const;
   static constexpr double kFps = motion::kMotionFps;

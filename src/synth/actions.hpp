@@ -66,7 +66,9 @@ Segment make_stagger(const Ctx& c, Rng& rng, const Stance& st);
 Segment make_sit_down(const Ctx& c, Rng& rng, const Stance& st);
 Segment make_stand_up(const Ctx& c, Rng& rng, const Stance& st);
 Segment make_jump(const Ctx& c, Rng& rng, const Stance& st);
-Segment make_fall(const Ctx& c, Rng& rng, const Stance& st);
+Segment make_fall(const Ctx& c, Rng& rng, const Stance& st);  // topples, collapses, falls to the knees
+// The knees give way; down onto the knees, forward onto the hands, on all fours (fall_to_knees.cpp).
+Segment make_fall_to_knees(const Ctx& c, Rng& rng, const Stance& st);
 Segment make_bend(ActionId a, const Ctx& c, Rng& rng, const Stance& st);  // pick up, tie shoe, vomit
 Segment make_gesture(ActionId a, const Ctx& c, Rng& rng, const Stance& st);
 

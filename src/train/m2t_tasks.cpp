@@ -458,7 +458,10 @@ nlohmann::ordered_json describe_motion(const DescribeTask& t) {
                        {"text", w.text},
                        {"words", w.words},
                        {"tokens", w.tokens},
-                       {"log_prob", w.log_prob}});
+                       {"log_prob", w.log_prob},
+                       {"pelvis_drop_m", w.drop_m},
+                       {"pelvis_rise_m", w.rise_m},
+                       {"excluded_words", w.excluded_words}});
   const std::int64_t rows = mf.features.frames;
   const auto identity = describer.identity_json();
   nlohmann::ordered_json j;

@@ -4,6 +4,7 @@
 // captions).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -12,6 +13,8 @@
 #include "oad2d/language/describer.hpp"
 #include "oad2d/language/m2t_model.hpp"
 #include "oad2d/motion/humanml3d_io.hpp"
+#include "oad2d/motion/vertical_course.hpp"
+#include "oad2d/synth/generator.hpp"
 #include "oad2d/motion/windows.hpp"
 #include "oad2d/nn/checkpoint.hpp"
 #include "oad2d/tokens/vqvae.hpp"
@@ -130,7 +133,9 @@ TEST_F(DescriberTest, BeamSearchAndCallerWindows) {
   for (std::size_t i = 0; i < out.size(); ++i) {
     EXPECT_EQ(out[i].begin_row, rows[i].first);
     EXPECT_EQ(out[i].end_row, rows[i].second);
-    const auto h = d.m2t().describe(out[i].tokens, opts);
+    auto window_opts = opts;  // a descent's rising words are banned (the direction guard)
+    for (const auto& lemma : out[i].excluded_words) window_opts.banned.push_back(d.m2t().vocabulary().id(lemma));
+    const auto h = d.m2t().describe(out[i].tokens, window_opts);
     EXPECT_EQ(out[i].words, d.m2t().words(h.tokens)) << i;
     EXPECT_DOUBLE_EQ(out[i].log_prob, h.log_prob) << i;
   }
@@ -182,4 +187,62 @@ TEST_F(DescriberTest, BadInputsAndModels) {
   } catch (const oad2d::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("m2t16"), std::string::npos) << e.what();
   }
+}
+
+// A descent is never put in words of rising (issue #20). A fresh model whose words are only
+// rising lemmas and a few others says some of them for any motion; for a generated sit-down
+// (the pelvis only goes down) the guard must decode again without them, and must leave a
+// stand-up's words alone.
+TEST_F(DescriberTest, ADescentIsNeverDescribedAsRising) {
+  namespace sy = oad2d::synth;
+  const auto sit = sy::generate_chain(4, 0, {sy::ActionId::SitDown}, 0);
+  const auto stand = sy::generate_chain(4, 1, {sy::ActionId::StandUp}, 0);
+  const auto down = oad2d::motion::compute_features(sit.joints);
+  const auto up = oad2d::motion::compute_features(stand.joints);
+  const auto c_down = oad2d::motion::vertical_course(down, 0, down.frames);
+  const auto c_up = oad2d::motion::vertical_course(up, 0, up.frames);
+  ASSERT_TRUE(lang::only_descends(c_down.drop_m, c_down.rise_m)) << c_down.drop_m << " " << c_down.rise_m;
+  ASSERT_FALSE(lang::only_descends(c_up.drop_m, c_up.rise_m)) << c_up.drop_m << " " << c_up.rise_m;
+
+  const std::vector<lang::TaggedWords> caps = {
+      lang::split_tagged_tokens({"a/DET", "person/NOUN", "rise/VERB", "stand/VERB", "up/ADP"}),
+      lang::split_tagged_tokens({"a/DET", "person/NOUN", "get/VERB", "jump/VERB", "sit/VERB", "down/ADP"})};
+  auto is_rising = [](const std::string& w) {
+    const auto& r = lang::rising_lemmas();
+    return std::find(r.begin(), r.end(), w) != r.end();
+  };
+  int contradicted = 0;
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    const std::string dir = dir_->file("rising-" + std::to_string(seed));
+    lang::M2TConfig c;
+    c.motion_codes = 32;
+    c.d_model = 32;
+    c.heads = 4;
+    c.encoder_layers = c.decoder_layers = 1;
+    c.ffn = 48;
+    c.max_motion_len = 64;
+    c.max_text_len = 8;
+    const auto vocab = lang::Vocabulary::build(caps);
+    c.vocab_size = vocab.size();
+    fs::create_directories(dir);
+    lang::M2TModel(c, vocab, seed).save(dir + "/model.pt", {{"seed", seed}});
+    auto d = lang::Describer::load(dir, vq_);
+    d.set_direction_guard(false);
+    const auto free_down = d.describe(down, 0, 0).at(0), free_up = d.describe(up, 0, 0).at(0);
+    d.set_direction_guard(true);
+    const auto guarded_down = d.describe(down, 0, 0).at(0), guarded_up = d.describe(up, 0, 0).at(0);
+    for (const auto& w : guarded_down.words) EXPECT_FALSE(is_rising(w)) << "seed " << seed << ": " << guarded_down.text;
+    EXPECT_NEAR(guarded_down.drop_m, c_down.drop_m, 1e-6);
+    EXPECT_EQ(guarded_up.words, free_up.words) << "seed " << seed;
+    EXPECT_TRUE(guarded_up.excluded_words.empty());
+    const bool rose = std::any_of(free_down.words.begin(), free_down.words.end(), is_rising);
+    EXPECT_EQ(guarded_down.excluded_words.empty(), !rose) << "seed " << seed;
+    if (rose) {
+      ++contradicted;
+      EXPECT_EQ(guarded_down.excluded_words, (std::vector<std::string>{"rise", "stand", "get", "jump"}));
+    } else {
+      EXPECT_EQ(guarded_down.words, free_down.words) << "seed " << seed;
+    }
+  }
+  EXPECT_GE(contradicted, 3);  // the guard was put to work, not only left idle
 }

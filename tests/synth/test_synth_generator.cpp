@@ -120,6 +120,7 @@ TEST(SynthGenerator, FallsAccelerateAtMostAtGAndEndLyingDown) {
     const sy::SynthClip c = k < 15 ? sy::generate_chain(2, k, {ActionId::FallingDown}, 0)
                                    : sy::generate_chain(2, k, {ActionId::Walk, ActionId::FallingDown}, 1);
     const std::int64_t T = c.joints.frames();
+    if (c.segments.back().slots.count("dir") && c.segments.back().slots.at("dir") == "knees") continue;
     EXPECT_LT(P(c, T - 1, sy::kPelvis).y(), 0.35) << "clip " << k;
     EXPECT_LT(P(c, T - 1, sy::kHead).y(), 0.45) << "clip " << k;
     const double start = c.segments.back().start;
@@ -128,6 +129,39 @@ TEST(SynthGenerator, FallsAccelerateAtMostAtGAndEndLyingDown) {
       ASSERT_GT(acc, -1.05 * g) << "clip " << k << " frame " << t;
     }
   }
+}
+
+// Falls onto the knees (NTU RGB+D's A043): a drop of 0.4 s or more that ends on all fours:
+// knees and hands on the floor, the trunk pitched forward, the pelvis above the knees.
+TEST(SynthGenerator, FallsToTheKneesEndOnAllFours) {
+  const double fps = 20.0;
+  int seen = 0;
+  for (int k = 0; k < 60 && seen < 8; ++k) {
+    const sy::SynthClip c = sy::generate_chain(5, k, {ActionId::FallingDown}, 0);
+    const auto& slots = c.segments.back().slots;
+    if (!slots.count("dir") || slots.at("dir") != "knees") continue;
+    ++seen;
+    const std::int64_t T = c.joints.frames();
+    for (int s = 0; s < 2; ++s) {
+      EXPECT_LT(P(c, T - 1, sy::kLKnee + s).y(), 0.1) << "clip " << k;
+      EXPECT_LT(P(c, T - 1, sy::kLWrist + s).y(), 0.12) << "clip " << k;
+    }
+    const Vec up = (P(c, T - 1, sy::kNeck) - P(c, T - 1, sy::kPelvis)).normalized();
+    EXPECT_GT(std::acos(std::clamp(up.y(), -1.0, 1.0)) * 180 / M_PI, 50) << "clip " << k;
+    const double pelvis_end = P(c, T - 1, sy::kPelvis).y();
+    EXPECT_GT(pelvis_end, 0.35) << "clip " << k;
+    EXPECT_LT(pelvis_end, 0.65) << "clip " << k;
+    // From 90 % to 10 % of the drop takes longer than a topple's free fall.
+    const double top = P(c, 0, sy::kPelvis).y(), drop = top - pelvis_end;
+    double t90 = -1, t10 = -1;
+    for (std::int64_t t = 0; t < T; ++t) {
+      const double y = P(c, t, sy::kPelvis).y();
+      if (t90 < 0 && y < top - 0.1 * drop) t90 = t / fps;
+      if (t10 < 0 && y < top - 0.9 * drop) t10 = t / fps;
+    }
+    EXPECT_GT(t10 - t90, 0.25) << "clip " << k;
+  }
+  EXPECT_GE(seen, 8);
 }
 
 TEST(SynthGenerator, SitDownsEndSeatedWithHipsFlexed) {

@@ -23,7 +23,7 @@ namespace {
 
 constexpr int kJ = skeleton::kHumanML3DJoints;
 // HumanML3D-22 joint indices (DESIGN.md joint order).
-constexpr int kPelvis = 0, kLHip = 1, kRHip = 2, kSpine1 = 3, kLAnkle = 7, kRAnkle = 8, kSpine3 = 9, kLFoot = 10,
+constexpr int kPelvis = 0, kLHip = 1, kRHip = 2, kSpine1 = 3, kLKnee = 4, kRKnee = 5, kLAnkle = 7, kRAnkle = 8, kSpine3 = 9, kLFoot = 10,
               kRFoot = 11, kNeck = 12, kHead = 15, kLShoulder = 16, kRShoulder = 17, kLWrist = 20, kRWrist = 21;
 constexpr double kPi = 3.14159265358979323846;
 
@@ -80,7 +80,7 @@ MotionEvidence::MotionEvidence(const Motion& m, const EvidenceParams& params) : 
   fps_ = m.fps > 0 ? m.fps : motion::kMotionFps;
   const std::int64_t T = m.frames();
   for (auto* v : {&hand_head_, &hand_neck_, &hand_chest_, &hand_back_, &trunk_forward_deg_, &trunk_tilt_deg_,
-                  &trunk_roll_deg_, &pelvis_height_, &pelvis_x_, &pelvis_z_})
+                  &trunk_roll_deg_, &pelvis_height_, &knee_height_, &pelvis_x_, &pelvis_z_})
     v->resize(T);
   for (auto* v : {&hand_head_side_, &hand_neck_side_, &hand_chest_side_, &hand_back_side_}) v->resize(T);
   arms_up_.resize(T);
@@ -131,6 +131,7 @@ MotionEvidence::MotionEvidence(const Motion& m, const EvidenceParams& params) : 
     double lowest_foot = std::numeric_limits<double>::infinity();
     for (int j : {kLAnkle, kRAnkle, kLFoot, kRFoot}) lowest_foot = std::min(lowest_foot, at(m, t, j).y());
     pelvis_height_[t] = pelvis.y() - lowest_foot;
+    knee_height_[t] = std::max(at(m, t, kLKnee).y(), at(m, t, kRKnee).y()) - lowest_foot;
     if (has_confidence) {
       double c = 0;
       for (int j : {kLAnkle, kRAnkle, kLFoot, kRFoot}) c += m.confidence[t * kJ + j];
@@ -143,6 +144,7 @@ MotionEvidence::MotionEvidence(const Motion& m, const EvidenceParams& params) : 
     pelvis_z_[t] = pelvis.z();
   }
   tilted_down_pelvis_ = tilted_down_pelvis();
+  kneeling_knee_ = p_.down_knee_fraction * standing_median(knee_height_, p_.standing_knee_m);
 }
 
 bool MotionEvidence::resting_pose(const std::vector<double>& dist, double radius) const {
@@ -150,6 +152,15 @@ bool MotionEvidence::resting_pose(const std::vector<double>& dist, double radius
   if (T == 0 || static_cast<double>(T) < p_.baseline_min_s * fps_) return false;
   const auto near = std::count_if(dist.begin(), dist.end(), [&](double d) { return d < radius; });
   return 2 * near >= T;
+}
+
+double MotionEvidence::standing_median(const std::vector<double>& per_frame, double fallback) const {
+  std::vector<double> standing;
+  for (std::size_t t = 0; t < per_frame.size(); ++t)
+    if (trunk_seen_[t] && trunk_tilt_deg_[t] < p_.upright_tilt_deg && pelvis_height_[t] > p_.upright_pelvis_m)
+      standing.push_back(per_frame[t]);
+  if (static_cast<double>(standing.size()) < p_.standing_min_s * fps_) return fallback;
+  return upper_median(std::move(standing));
 }
 
 double MotionEvidence::tilted_down_pelvis() const {
@@ -195,12 +206,13 @@ std::optional<double> MotionEvidence::trunk_sway_deg(std::int64_t begin, std::in
 
 std::int64_t MotionEvidence::hold_frames(double s) const { return static_cast<std::int64_t>(std::ceil(s * fps_ - 1e-9)); }
 
-bool MotionEvidence::down(std::int64_t t) const {
+bool MotionEvidence::down(std::int64_t t, bool kneeling) const {
   // Only frames whose trunk was seen: a track that slid onto a bush or a post gives a "body"
   // lying at any angle.
   if (!trunk_seen_[t]) return false;
   return pelvis_height_[t] < p_.down_pelvis_m ||
-         (trunk_tilt_deg_[t] > p_.down_tilt_deg && pelvis_height_[t] < tilted_down_pelvis_);
+         (trunk_tilt_deg_[t] > p_.down_tilt_deg &&
+          (pelvis_height_[t] < tilted_down_pelvis_ || (kneeling && knee_height_[t] < kneeling_knee_)));
 }
 
 bool MotionEvidence::upright(std::int64_t t) const {
@@ -216,7 +228,7 @@ MotionEvidence::SeenFall MotionEvidence::seen_fall(std::int64_t begin, std::int6
   std::int64_t last_up = -1;
   for (std::int64_t t = std::max<std::int64_t>(0, begin - descent); t < end; ++t) {
     if (upright(t)) last_up = t;
-    if (t < begin || !down(t) || last_up < 0 || t - last_up > descent) continue;
+    if (t < begin || !down(t, false) || last_up < 0 || t - last_up > descent) continue;
     std::int64_t e = t, seen = 0;
     for (; e < T && pelvis_height_[e] < p_.low_pelvis_m; ++e) seen += trunk_seen_[e] ? 1 : 0;
     // A track that ends while the body is still down (the clip ends, the person leaves the
@@ -267,7 +279,9 @@ const std::vector<MotionEvidence::Signature>& MotionEvidence::signatures() {
        "a frame of the window where the body is down (pelvis < {down_pelvis_m} above the lowest foot joint, or the trunk "
        "tilted > {down_tilt_deg} from vertical with the pelvis < {down_tilt_pelvis_m} up, or below "
        "{down_tilt_standing_fraction} × the person's standing pelvis height, the median over ≥ {standing_min_s} of "
-       "upright-trunk frames, where that is higher) with an upright frame (pelvis > {upright_pelvis_m} up, trunk < "
+       "upright-trunk frames, where that is higher, or with both knees below {down_knee_fraction} × the person's "
+       "standing knee height, {standing_knee_m} when too little standing is seen: on the knees and hands) with an "
+       "upright frame (pelvis > {upright_pelvis_m} up, trunk < "
        "{upright_tilt_deg} from vertical) at most {fall_lookback_s} before it, both with the trunk seen: a person found "
        "lying is not a fall seen"},
       {"staggering", &MotionEvidence::swaying_gait,
@@ -383,7 +397,7 @@ EvidenceCheck MotionEvidence::fall(std::int64_t begin, std::int64_t end) const {
     if (upright(t)) last_up = t;
   bool any_down = false;
   for (std::int64_t t = begin; t < end && !c.supported; ++t) {
-    if (down(t)) {
+    if (down(t, true)) {
       any_down = true;
       if (last_up >= 0 && t - last_up <= look) {
         c.supported = true;
@@ -521,6 +535,13 @@ const std::vector<EvidenceParamInfo> kParamTable = {
      "nothing else changed on 54 re-run clips (e7221a8)"},
     {"standing_min_s", &P::standing_min_s, "s", "upright-trunk frames needed to measure the standing pelvis height",
      "with down_tilt_standing_fraction (e7221a8)"},
+    {"down_knee_fraction", &P::down_knee_fraction, "fraction",
+     "... or with both knees below this fraction of the person's standing knee height (on the knees and hands)",
+     "issue #20: NTU RGB+D performers fall onto the knees and hands, the pelvis still 0.5-0.77 m up; a squat keeps "
+     "the knees near their standing height (shins near vertical), a kneel puts them on the floor; 0.5 is halfway"},
+    {"standing_knee_m", &P::standing_knee_m, "m",
+     "the standing knee height above the lowest foot joint when the motion shows too little standing",
+     "the lifted standing frames of the NTU RGB+D tuning clips: 0.42-0.44 m"},
     {"upright_pelvis_m", &P::upright_pelvis_m, "m", "an upright frame has the pelvis above this height",
      kFallPosture},
     {"upright_tilt_deg", &P::upright_tilt_deg, "°", "an upright frame has the trunk nearer vertical than this",

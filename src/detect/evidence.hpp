@@ -63,6 +63,8 @@ struct EvidenceParams {
   double down_tilt_pelvis_m = 0.55;         // metres: ... is down with the pelvis below this
   double down_tilt_standing_fraction = 0.6; // × the person's standing pelvis height, where that is higher
   double standing_min_s = 0.5;              // seconds of upright frames needed to measure that height
+  double down_knee_fraction = 0.5;          // × the standing knee height: both knees below it, trunk tilted, is down
+  double standing_knee_m = 0.42;            // metres: the standing knee height when too little standing is seen
   double upright_pelvis_m = 0.65;           // metres: an upright frame has the pelvis above it ...
   double upright_tilt_deg = 35;             // degrees: ... and the trunk nearer vertical than this
   double fall_lookback_s = 3.0;             // seconds from an upright frame to a down one (falling_down)
@@ -179,13 +181,17 @@ class MotionEvidence {
   EvidenceCheck reach(std::int64_t begin, std::int64_t end, const std::vector<double>& dist,
                       const std::vector<int>& side, double radius, double hold_s, const char* where) const;
   // The falling_down signature's postures (the trunk seen).
-  bool down(std::int64_t t) const;
+  // Down at frame t: lying, or (with `kneeling`) on the knees and hands. A fall seen by itself
+  // must end lying (its low stretch is measured on the pelvis), so it asks without kneeling.
+  bool down(std::int64_t t, bool kneeling) const;
   bool upright(std::int64_t t) const;
   // Robust spread (degrees) of the trunk's sideways lean over the seen frames of [begin, end),
   // its 1 s trend removed; nullopt when the trunk is seen in less than half of them.
   std::optional<double> trunk_sway_deg(std::int64_t begin, std::int64_t end) const;
   // A tilted trunk's "down" pelvis height for this person (EvidenceParams::down_tilt_*).
   double tilted_down_pelvis() const;
+  // Median of `per_frame` over the seen upright frames; `fallback` with under standing_min_s of them.
+  double standing_median(const std::vector<double>& per_frame, double fallback) const;
   // True when the track is long enough to have a baseline and dist < radius in at least half
   // of its frames: then that hand pose is the person's rest, not a sign.
   bool resting_pose(const std::vector<double>& dist, double radius) const;
@@ -202,6 +208,11 @@ class MotionEvidence {
   // down_tilt_standing_fraction × the person's standing pelvis height when the motion shows
   // ≥ standing_min_s of it and that is higher.
   double tilted_down_pelvis_ = 0;
+  // A tilted trunk is also down on its knees (hands and knees, the way NTU RGB+D's performers
+  // fall): the higher knee below down_knee_fraction × the person's standing knee height (the
+  // median over the upright frames, or standing_knee_m).
+  std::vector<double> knee_height_;  // the higher knee above the lowest foot joint, metres
+  double kneeling_knee_ = 0;
   std::vector<double> pelvis_x_, pelvis_z_;
   std::vector<char> feet_seen_, trunk_seen_;  // all 1 when the motion has no confidences
 };

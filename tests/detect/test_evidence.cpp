@@ -304,6 +304,36 @@ TEST(KinematicEvidence, DownIsAlsoRelativeToThePersonsOwnStandingHeight) {
   EXPECT_LT(0.6 * stand_small, 0.58);
 }
 
+// NTU RGB+D's falls end on the knees and hands, and the lifted pelvis stays 0.5–0.77 m above
+// the feet there: the knees on the floor under a tilted trunk are down for the fall signature,
+// a squat's knees (near their standing height) are not, and a fall seen by itself still has to
+// end lying.
+TEST(KinematicEvidence, OnTheKneesAndHandsIsDownForTheFallSignature) {
+  const Motion up = standing(120);
+  float lowest = 1e9f;
+  for (int j : {7, 8, 10, 11}) lowest = std::min(lowest, up.joint(0, j)[1]);
+  const double stand = up.joint(0, 0)[1] - lowest;
+  auto lowered = [&](double knee_height) {
+    Motion m = up;
+    for (std::int64_t t = 40; t < m.frames(); ++t) {
+      const float drop = static_cast<float>(stand - 0.65);
+      for (int j = 0; j < 22; ++j)
+        if (j != 7 && j != 8 && j != 10 && j != 11) m.joint(t, j)[1] -= drop;  // all but the feet
+      for (int j : {4, 5}) m.joint(t, j)[1] = lowest + static_cast<float>(knee_height);
+      lean_upper_body(m, t, 75, true);
+    }
+    return m;
+  };
+  const Motion kneeling = lowered(0.10), squatting = lowered(0.40);
+  const auto k = MotionEvidence(kneeling).check("falling_down", 20, 100);
+  EXPECT_TRUE(k.supported) << k.finding;
+  EXPECT_FALSE(MotionEvidence(squatting).check("falling_down", 20, 100).supported);
+  oad2d::detect::EvidenceParams no_kneel;
+  no_kneel.down_knee_fraction = 0;
+  EXPECT_FALSE(MotionEvidence(kneeling, no_kneel).check("falling_down", 20, 100).supported);
+  EXPECT_FALSE(MotionEvidence(kneeling).seen_fall(20, 120).found);  // the pelvis never gets low
+}
+
 TEST(KinematicEvidence, StaggeringNeedsASustainedSwayNotAGlitch) {
   // A generated walk does not sway. Three frames where the upper body jumps 35° sideways (a
   // pose latching onto a passer-by for a moment) are a glitch, not a sway — they would

@@ -257,16 +257,21 @@ struct SlotGrid {
   std::vector<char> present;
   std::vector<double> bx, by, bw, bh;
   std::vector<char> bvalid;
+  std::vector<float> feet;           // slots × 4 × 2: image x, y of kFootJoints (valid with bvalid)
   std::int64_t flipped = 0;          // frames dropped as upside-down (step 2b)
 
   explicit SlotGrid(std::int64_t n)
       : slots(n), pos(n * 3 * kJ, 0.0f), conf(n * kJ, 0.0f), present(n, 0), bx(n, 0), by(n, 0), bw(n, 0), bh(n, 0),
-        bvalid(n, 0) {}
+        bvalid(n, 0), feet(n * 8, 0.0f) {}
   Eigen::Vector3d joint(std::int64_t k, int j) const {
     const float* p = pos.data() + k * 3 * kJ + 3 * j;
     return {p[0], p[1], p[2]};
   }
 };
+
+// HumanML3D-22 left ankle, left foot, right ankle, right foot: the image points whose stillness
+// says a foot is planted.
+constexpr int kFootJoints[4] = {7, 10, 8, 11};
 
 // The HumanML3D-22 box of a frame's image landmarks into slot k (step 3's cues).
 void put_box(SlotGrid& g, std::int64_t k, const vision::TrackedPerson& person, const skeleton::JointMap& jm) {
@@ -285,6 +290,8 @@ void put_box(SlotGrid& g, std::int64_t k, const vision::TrackedPerson& person, c
     y0 = std::min(y0, double(ih[3 * j + 1]));
     y1 = std::max(y1, double(ih[3 * j + 1]));
   }
+  for (int f = 0; f < 4; ++f)
+    for (int d = 0; d < 2; ++d) g.feet[k * 8 + 2 * f + d] = ih[3 * kFootJoints[f] + d];
   if (std::isfinite(x0) && std::isfinite(y0) && y1 > y0) {
     g.bx[k] = 0.5 * (x0 + x1);
     g.by[k] = 0.5 * (y0 + y1);
@@ -420,12 +427,43 @@ Motion resample_root_relative(const SlotGrid& g, const LiftOptions& o) {
   return out;
 }
 
+// Foot contacts from the image (step 3's cues): a foot is planted at output frame t when its
+// ankle and toe both stand still in the image over [t − k, t + k] (k = contact_half_window),
+// measured in box diagonals per second, with both joints seen (confidence ≥
+// contact_min_confidence) and the box valid throughout. Without contacts the trajectory's
+// height is the CVAE's alone, and on short real clips it sank while the person stood
+// (docs/benchmark.md, issue #20); with them the root's steps follow the planted feet
+// (trajectory/cues.hpp, foot locking). A still camera is assumed, as everywhere in step 3.
+void foot_contacts(trajectory::ImageCues& cues, const std::vector<double>& feet, const Motion& out,
+                   const LiftOptions& o) {
+  const std::int64_t T = out.frames(), k = o.contact_half_window;
+  if (!(o.contact_speed_diag_per_s > 0)) return;
+  for (std::int64_t t = k; t + k < T; ++t) {
+    const trajectory::ImageCue& a = cues.frames[t - k];
+    const trajectory::ImageCue& b = cues.frames[t + k];
+    if (!a.valid || !b.valid || !cues.frames[t].valid) continue;
+    const double diag = std::max(1.0, std::hypot(cues.frames[t].bbox_w, cues.frames[t].bbox_h));
+    const double dt = 2.0 * static_cast<double>(k) / o.target_fps;
+    for (int side = 0; side < 2; ++side) {
+      bool still = true;
+      for (int f = 2 * side; f < 2 * side + 2 && still; ++f) {
+        const double dx = feet[(t + k) * 8 + 2 * f] - feet[(t - k) * 8 + 2 * f];
+        const double dy = feet[(t + k) * 8 + 2 * f + 1] - feet[(t - k) * 8 + 2 * f + 1];
+        const bool seen = out.confidence[t * kJ + kFootJoints[f]] >= o.contact_min_confidence;
+        still = seen && std::hypot(dx, dy) / dt / diag < o.contact_speed_diag_per_s;
+      }
+      (side == 0 ? cues.frames[t].contact_left : cues.frames[t].contact_right) = still ? 1 : 0;
+    }
+  }
+}
+
 // Per output frame: confidence, bridged flag and image cue (interpolated between the slots).
 void per_output_frame(LiftedSegment& seg, const SlotGrid& g, const Motion& out, bool cues_possible, const LiftOptions& o) {
   const std::int64_t T = out.frames();
   seg.bridged.assign(T, 0);
   seg.motion.frame_confidence.assign(T, 0.0f);
   if (cues_possible) seg.cues.frames.resize(T);
+  std::vector<double> feet(cues_possible ? T * 8 : 0, 0.0);  // output frames × kFootJoints × (x, y)
   for (std::int64_t t = 0; t < T; ++t) {
     double fc = 0;
     for (int j = 0; j < kJ; ++j) fc += out.confidence[t * kJ + j];
@@ -444,7 +482,9 @@ void per_output_frame(LiftedSegment& seg, const SlotGrid& g, const Motion& out, 
     c.bbox_w = (1 - u) * g.bw[lo] + u * g.bw[h2];
     c.bbox_h = (1 - u) * g.bh[lo] + u * g.bh[h2];
     c.confidence = seg.motion.frame_confidence[t];
+    for (int i = 0; i < 8; ++i) feet[t * 8 + i] = (1 - u) * g.feet[lo * 8 + i] + u * g.feet[h2 * 8 + i];
   }
+  if (cues_possible) foot_contacts(seg.cues, feet, out, o);
 }
 
 }  // namespace

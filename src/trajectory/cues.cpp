@@ -177,6 +177,36 @@ CueRoots cue_root_positions(const Motion& rr, const ImageCues& cues) {
   return out;
 }
 
+namespace {
+
+// The axes the residual is weighted along, as columns in the motion frame: the camera's
+// lateral and depth directions laid flat on the ground, and gravity's up. With the camera's own
+// axes, a pitched camera's depth axis leans into the vertical, so the depth correction (box
+// size, smoothed over cue_smoothing_s) moved the height that cue_weight_height = 0 is meant to
+// leave to the CVAE and the planted feet: on NTU RGB+D's 20°-pitched views a standing person
+// sank 0.2 m in the second before a fall as its drop leaked back through the smoothing (issue
+// #20). Axes are orthonormal; a camera looking straight down takes its image "up" as depth.
+Eigen::Matrix3d gravity_aligned_camera_axes(const Eigen::Matrix3d& world_from_camera) {
+  const Eigen::Vector3d up(0, 1, 0);
+  Eigen::Vector3d depth = world_from_camera.col(2);
+  depth.y() = 0;
+  if (depth.norm() < 1e-6) {
+    depth = -world_from_camera.col(1);
+    depth.y() = 0;
+  }
+  if (depth.norm() < 1e-6) return Eigen::Matrix3d::Identity();
+  depth.normalize();
+  Eigen::Vector3d lateral = up.cross(depth);
+  if (lateral.dot(world_from_camera.col(0)) < 0) lateral = -lateral;
+  Eigen::Matrix3d G;
+  G.col(0) = lateral;
+  G.col(1) = up;
+  G.col(2) = depth;
+  return G;
+}
+
+}  // namespace
+
 std::vector<std::array<double, 3>> fuse_cues(const std::vector<std::array<double, 3>>& cvae,
                                              const Motion& rr, const ImageCues& cues,
                                              const PredictOptions& o, std::int64_t* used) {
@@ -231,7 +261,7 @@ std::vector<std::array<double, 3>> fuse_cues(const std::vector<std::array<double
   const double sigma = std::max(0.0, o.cue_smoothing_s) * fps;
   if (n > 0) {
     off /= sw;
-    const Eigen::Matrix3d W = mat(cues.world_from_camera);
+    const Eigen::Matrix3d W = gravity_aligned_camera_axes(mat(cues.world_from_camera));
     const Eigen::Matrix3d C = W.transpose();
     std::vector<double> rc[3];
     for (auto& v : rc) v.assign(T, 0.0);

@@ -383,6 +383,41 @@ TEST(LiftLandmarks, ImageLandmarksGiveBoxCues) {
   }
 }
 
+// Foot contacts from the image: a foot whose ankle and toe stand still in the picture is
+// planted; one that moves faster than contact_speed_diag_per_s box diagonals a second is not.
+TEST(LiftLandmarks, StillFeetInTheImageArePlanted) {
+  auto track = make_track(40, 2.0, camera(0.2, 0), 0.0);  // no yaw: the body stands still
+  track.image_width = 640;
+  track.image_height = 480;
+  for (std::size_t i = 0; i < track.frames.size(); ++i) {
+    auto& f = track.frames[i];
+    f.has_image = true;
+    for (int j = 0; j < 33; ++j) {
+      f.image[3 * j] = 320 + 200 * f.world[3 * j];
+      f.image[3 * j + 1] = 240 + 200 * f.world[3 * j + 1];
+    }
+    // BlazePose 28/30/32: right ankle, heel, foot index — slide them 1 box diagonal per second.
+    const double since = f.time_s - track.frames[0].time_s;
+    const float dx = static_cast<float>(since * std::hypot(200 * 0.5, 200 * 1.45));
+    for (int j : {28, 30, 32}) f.image[3 * j] += dx;
+  }
+  const pl::LiftResult r = lift(track);
+  const auto& frames = r.segments.at(0).cues.frames;
+  ASSERT_GT(frames.size(), 20u);
+  int left = 0, right = 0, judged = 0;
+  for (std::size_t t = 3; t + 3 < frames.size(); ++t) {
+    ++judged;
+    left += frames[t].contact_left == 1;
+    right += frames[t].contact_right == 1;
+  }
+  EXPECT_EQ(left, judged);
+  EXPECT_EQ(right, 0);
+  pl::LiftOptions off = test_options();
+  off.contact_speed_diag_per_s = 0;
+  for (const auto& c : pl::lift_person(person_track(track), cv::Size(640, 480), off).segments.at(0).cues.frames)
+    EXPECT_EQ(c.contact_left, -1);
+}
+
 TEST(LiftLandmarks, BadInputNamesTheFrame) {
   auto track = make_track(30, 1.0, camera(0.2, 0));
   track.frames[5].time_s = track.frames[4].time_s;

@@ -1,4 +1,5 @@
 // Image cues: smoothing, the root from a box, fusion, simulated cameras (trajectory/cues.hpp).
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -101,6 +102,29 @@ TEST(Cues, PlantedFeetLockTheRootSteps) {
   tr::PredictOptions off;
   off.lock_planted_feet = false;
   EXPECT_NEAR(tr::fuse_cues(still, rr.motion, cues, off)[29][2], 0.0, 1e-12);
+}
+
+// A camera pitched 20° down sees a standing person whose box says "further away" more and
+// more: the depth correction moves the root along the ground, never up or down, while the
+// height cue weight is 0 (issue #20: NTU RGB+D's pitched views made standing people sink).
+TEST(Cues, TheDepthCueNeverMovesTheHeight) {
+  const oad2d::Motion g = oad2d::test::turning_walk(60, 0.0, 0.0, 0.0);  // standing in place
+  tr::VirtualCamera cam = tr::camera_for(g, 4.0, 2.5);
+  cam.pitch_rad = 20 * M_PI / 180;
+  std::mt19937_64 rng(3);
+  tr::ImageCues cues = tr::simulate_cues(g, cam, 0.0, 0.0, rng, false);
+  for (std::size_t t = 0; t < cues.frames.size(); ++t) cues.frames[t].bbox_h *= 1.0 - 0.004 * t;  // receding
+  const tr::RootRelativeMotion rr = tr::root_relative(g);
+  std::vector<std::array<double, 3>> still(60, {0.0, 0.9, 0.0});
+  tr::PredictOptions o;
+  ASSERT_EQ(o.cue_weight_height, 0.0);
+  const auto fused = tr::fuse_cues(still, rr.motion, cues, o);
+  double moved = 0;
+  for (int t = 0; t < 60; ++t) {
+    EXPECT_NEAR(fused[t][1], fused[0][1], 1e-9) << t;
+    moved = std::max(moved, std::hypot(fused[t][0] - fused[0][0], fused[t][2] - fused[0][2]));
+  }
+  EXPECT_GT(moved, 0.05);  // the depth cue did act, along the ground
 }
 
 TEST(Cues, WrongCueCountIsAnInputError) {

@@ -1,5 +1,5 @@
 // oad2d describe --in MOTION --out D.json [--window SECONDS] [--stride SECONDS]
-//                [--model M2T_DIR] [--vqvae VQVAE_DIR] [--beam K] [--length-penalty A]
+//                [--model M2T_DIR] [--vqvae VQVAE_DIR] [--beam K] [--length-penalty A] [--no-direction-guard]
 //
 // Motion → time-stamped descriptions (DESIGN.md §5). MOTION is any file
 // datasets/load_motion.hpp reads (.npy joints (T,22,3) or features (T,263), NTU .skeleton,
@@ -46,6 +46,8 @@ void add_describe(CLI::App& app) {
   cmd->add_option("--beam", t.beam, "Beam width (1 = greedy)")->capture_default_str();
   cmd->add_option("--length-penalty", t.length_penalty, "GNMT length penalty alpha (0 = none)")
       ->capture_default_str();
+  cmd->add_flag_callback("--no-direction-guard", [&t] { t.direction_guard = false; },
+                         "Let a window whose body only goes down be described as rising (to measure the guard)");
   cmd->callback([o] { run_describe(*o); });
 }
 

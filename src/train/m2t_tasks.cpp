@@ -443,7 +443,8 @@ nlohmann::ordered_json describe_motion(const DescribeTask& t) {
   const std::string m2t_dir = t.m2t_dir.empty() ? model_dir("m2t") : t.m2t_dir;
   const std::string vq_dir = t.vqvae_dir.empty() ? model_dir("vqvae") : t.vqvae_dir;
   const MotionFeatures mf = read_motion_features(t.in);
-  const Describer describer = Describer::load(m2t_dir, vq_dir);
+  Describer describer = Describer::load(m2t_dir, vq_dir);
+  describer.set_direction_guard(t.direction_guard);
 
   std::vector<WindowDescription> described;
   try {
@@ -477,6 +478,7 @@ nlohmann::ordered_json describe_motion(const DescribeTask& t) {
                 {"vqvae", vq_dir},
                 {"beam", t.beam},
                 {"length_penalty", t.length_penalty},
+                {"direction_guard", t.direction_guard},
                 {"m2t_file", {{"bytes", identity["m2t"]["bytes"]}, {"crc32", identity["m2t"]["crc32"]}}},
                 {"vqvae_file", {{"bytes", identity["vqvae"]["bytes"]}, {"crc32", identity["vqvae"]["crc32"]}}}};
   j["seed"] = identity["m2t_seed"];

@@ -150,12 +150,14 @@ struct DescribeTask {
   double stride = 0;               // seconds; ≤ 0 = window
   int beam = 1;
   double length_penalty = 0;
+  bool direction_guard = true;     // Describer::set_direction_guard
 };
 
 // Reads the motion file and runs Describer (describer.hpp) over it — the same code path the
 // pipeline uses.
 // Result: {"input", "kind", "fps": 20, "rows", "duration_s", "window_s", "stride_s",
-//          "windows": [{"start_s", "end_s", "text", "words", "tokens", "log_prob"}, ...],
+//          "windows": [{"start_s", "end_s", "text", "words", "tokens", "log_prob", "pelvis_drop_m",
+//                       "pelvis_rise_m", "excluded_words"}, ...],
 //          "model": {"m2t", "vqvae", "beam", "length_penalty", "m2t_file": {"bytes", "crc32"},
 //                    "vqvae_file": {"bytes", "crc32"}}, "seed"}.
 // Times are feature rows / 20 fps (a joints file of T frames has T−1 rows).

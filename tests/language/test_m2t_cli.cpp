@@ -170,6 +170,19 @@ TEST_F(M2TCli, DescribeGivesWindowsWithTimeStamps) {
   ASSERT_EQ(f["windows"].size(), 1u);
   EXPECT_DOUBLE_EQ(f["windows"][0]["end_s"].get<double>(), frows / 20.0);
   EXPECT_EQ(f["model"]["beam"], 3);
+  // The direction guard's course and exclusions are reported; --no-direction-guard turns it off.
+  EXPECT_TRUE(f["model"]["direction_guard"].get<bool>());
+  for (const auto& win : w) {
+    EXPECT_GE(win["pelvis_drop_m"].get<double>(), 0.0);
+    EXPECT_GE(win["pelvis_rise_m"].get<double>(), 0.0);
+    EXPECT_TRUE(win["excluded_words"].is_array());
+  }
+  r = run_cli({"-q", "describe", "--in", feats, "--out", dir_->file("g.json"), "--window", "0", "--model", model_,
+               "--vqvae", vq_, "--no-direction-guard"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto g = read_json(dir_->file("g.json"));
+  EXPECT_FALSE(g["model"]["direction_guard"].get<bool>());
+  EXPECT_TRUE(g["windows"][0]["excluded_words"].empty());
 }
 
 TEST_F(M2TCli, EvalM2TScoresASplitLikeEvalText) {

@@ -1,5 +1,5 @@
 // oad2d synth-motion --out DIR [--clips N] [--seed S] [--classes a,b,...] (workers: the global --threads)
-//                    [--max-frames F] [--chain-prob P] [--ntu-export] [--raw-joints]
+//                    [--max-frames F] [--chain-prob P] [--knee-falls S] [--ntu-export] [--raw-joints]
 //                    [--occlusion] [--occlusion-rate R]
 //
 // Writes a procedural motion corpus in the HumanML3D layout (new_joints, new_joint_vecs,
@@ -76,6 +76,9 @@ void add_synth_motion(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--chain-prob", c.generator.chain_probability,
                   "Probability that a clip chains actions (walk → fall, sit → drink, ...)")
+      ->capture_default_str();
+  cmd->add_option("--knee-falls", c.generator.knee_fall_share,
+                  "Share of falls that are onto the knees and hands (0 = the default models' corpus)")
       ->capture_default_str();
   cmd->add_flag("--ntu-export", c.ntu_export,
                 "Also write NTU RGB+D .skeleton files (Kinect-25, camera space, 30 fps)");

@@ -80,12 +80,14 @@ struct LiftOptions {
   double min_segment_s = 0.5;
   bool fix_bone_lengths = true;
   double max_trunk_tilt_deg = 120; // frames tilted further are upside-down detections (step 2b)
-  // Foot contacts from the image (step 3): a foot whose ankle and toe move less than this many
-  // box diagonals per second over ±contact_half_window output frames, both seen, is planted.
-  // 0.15: the trajectory's own simulated contacts use 0.3 m/s (a 1.7-m person's box diagonal
-  // is ≈ 1.9 m: 0.16 diag/s); BlazePose's still-foot jitter on a 330-px NTU RGB+D performer
-  // is ≈ 0.05 diag/s over 0.2 s (docs/analyze.md). 0 = no contacts.
-  double contact_speed_diag_per_s = 0.15;
+  // Foot contacts from the image (step 3), off by default (0): a foot whose ankle and toe move
+  // less than this many box diagonals per second over ±contact_half_window output frames, both
+  // seen, is planted. 0.15 is the value to use: the trajectory's own simulated contacts use
+  // 0.3 m/s (a 1.7-m person's box diagonal is ≈ 1.9 m: 0.16 diag/s); a still foot of a 330-px
+  // NTU RGB+D performer moves 0.01–0.1 diag/s over 0.2 s. Off because on the real-video tuning
+  // split it found one more fall but raised one more false alarm, and together with the
+  // gravity-aligned cues three (docs/benchmark.md, issue #20).
+  double contact_speed_diag_per_s = 0.0;
   int contact_half_window = 2;      // output frames each side (0.1 s at 20 fps)
   double contact_min_confidence = 0.5;
 };

@@ -505,12 +505,14 @@ double min_torso_height(const Pose& p) {
 }  // namespace
 
 Segment make_fall(const Ctx& c, Rng& r, const Stance& st) {
-  // Two falls in five are onto the knees and hands, the way NTU RGB+D's A043 performers
-  // fall (12 of 12 reachable takes; docs/synthetic-corpus.md). The choice is a hash of the
-  // generator's next output, read from a copy, so the other falls draw exactly what they drew
-  // before this kind existed (the corpus changes only where a fall became one to the knees).
+  // A share of the falls (GeneratorOptions::knee_fall_share) are onto the knees and hands, the
+  // way NTU RGB+D's A043 performers fall (12 of 12 reachable takes; docs/synthetic-corpus.md).
+  // The choice is a hash of the generator's next output, read from a copy, so the other falls
+  // draw exactly what they drew before this kind existed (the corpus changes only where a fall
+  // became one onto the knees).
   Rng peek = r;
-  if (splitmix64(peek.bits() ^ 0x6b6e656573ULL) < (1ULL << 62) / 5 * 8) return make_fall_to_knees(c, r, st);
+  const double u_knees = static_cast<double>(splitmix64(peek.bits() ^ 0x6b6e656573ULL) >> 11) * 0x1.0p-53;
+  if (u_knees < c.knee_fall_share) return make_fall_to_knees(c, r, st);
   const Body& b = *c.body;
   const Style& S = *c.style;
   const double u = r.uniform();

@@ -59,6 +59,8 @@ void check_options(const CorpusOptions& o) {
   if (!(o.train >= 0 && o.val >= 0 && o.train + o.val <= 1))
     throw UsageError("synth-motion: split fractions must be in [0,1] and sum to at most 1");
   if (o.generator.max_frames < 40) throw UsageError("synth-motion: max frames must be at least 40");
+  if (!(o.generator.knee_fall_share >= 0 && o.generator.knee_fall_share <= 1))
+    throw UsageError("synth-motion: --knee-falls must be in [0, 1]");
   if (!(o.generator.chain_probability >= 0 && o.generator.chain_probability <= 1))
     throw UsageError("synth-motion: chain probability must be in [0,1]");
 }
@@ -135,7 +137,8 @@ json meta_json(const CorpusOptions& o, const CorpusSummary& s) {
     classes.push_back({{"class", a.name}, {"label", a.abnormal ? "abnormal" : "normal"},
                        {"ntu_action", ntu_action_code(a.id)}, {"lookalike", a.lookalike}});
   json gen = {{"fps", o.generator.fps}, {"max_frames", o.generator.max_frames},
-              {"chain_probability", o.generator.chain_probability}};
+              {"chain_probability", o.generator.chain_probability},
+              {"knee_fall_share", o.generator.knee_fall_share}};
   if (!o.generator.classes.empty()) {
     json only = json::array();
     for (ActionId a : o.generator.classes) only.push_back(action_info(a).name);

@@ -103,7 +103,7 @@ SynthClip build(std::uint64_t seed, std::uint64_t index, std::vector<ActionId> c
   for (int attempt = 0;; ++attempt) {
     segs.clear();
     start_frame.clear();
-    Ctx ctx{&body, &style, 0.0};
+    Ctx ctx{&body, &style, 0.0, o.knee_fall_share};
     Stance st = seated ? seated_stance(ctx, r, pos, yaw) : standing_stance(body, style, pos, yaw);
     int f0 = 0;
     for (std::size_t i = 0; i < chain.size(); ++i) {

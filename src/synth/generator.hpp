@@ -33,6 +33,9 @@ struct GeneratorOptions {
   int max_frames = 200;                 // HumanML3D clips are at most 10 s
   double chain_probability = 0.35;      // chance that a clip chains actions
   std::vector<ActionId> classes;        // main classes to draw from (empty = all)
+  // Share (0–1) of falls that are onto the knees and hands (fall_to_knees.cpp). 0 keeps the
+  // corpus the shipped models were trained on; see docs/synthetic-corpus.md for what 0.4 did.
+  double knee_fall_share = 0.0;
 };
 
 struct SegmentLabel {

@@ -66,6 +66,7 @@ struct Ctx {
   const Style* style = nullptr;
   double t0 = 0.0;  // clip time at which the segment starts: noise is a function of clip time
                     // so that consecutive segments join without a jump
+  double knee_fall_share = 0.0;  // GeneratorOptions::knee_fall_share
 };
 
 // Neutral hanging arm of `side` in a frame facing `yaw`.

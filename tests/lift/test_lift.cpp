@@ -401,7 +401,9 @@ TEST(LiftLandmarks, StillFeetInTheImageArePlanted) {
     const float dx = static_cast<float>(since * std::hypot(200 * 0.5, 200 * 1.45));
     for (int j : {28, 30, 32}) f.image[3 * j] += dx;
   }
-  const pl::LiftResult r = lift(track);
+  pl::LiftOptions on = test_options();
+  on.contact_speed_diag_per_s = 0.15;
+  const pl::LiftResult r = lift(track, on);
   const auto& frames = r.segments.at(0).cues.frames;
   ASSERT_GT(frames.size(), 20u);
   int left = 0, right = 0, judged = 0;
@@ -412,10 +414,7 @@ TEST(LiftLandmarks, StillFeetInTheImageArePlanted) {
   }
   EXPECT_EQ(left, judged);
   EXPECT_EQ(right, 0);
-  pl::LiftOptions off = test_options();
-  off.contact_speed_diag_per_s = 0;
-  for (const auto& c : pl::lift_person(person_track(track), cv::Size(640, 480), off).segments.at(0).cues.frames)
-    EXPECT_EQ(c.contact_left, -1);
+  for (const auto& c : lift(track).segments.at(0).cues.frames) EXPECT_EQ(c.contact_left, -1);  // off by default
 }
 
 TEST(LiftLandmarks, BadInputNamesTheFrame) {

@@ -136,8 +136,10 @@ TEST(SynthGenerator, FallsAccelerateAtMostAtGAndEndLyingDown) {
 TEST(SynthGenerator, FallsToTheKneesEndOnAllFours) {
   const double fps = 20.0;
   int seen = 0;
+  sy::GeneratorOptions o;
+  o.knee_fall_share = 0.4;
   for (int k = 0; k < 60 && seen < 8; ++k) {
-    const sy::SynthClip c = sy::generate_chain(5, k, {ActionId::FallingDown}, 0);
+    const sy::SynthClip c = sy::generate_chain(5, k, {ActionId::FallingDown}, 0, o);
     const auto& slots = c.segments.back().slots;
     if (!slots.count("dir") || slots.at("dir") != "knees") continue;
     ++seen;
@@ -162,6 +164,14 @@ TEST(SynthGenerator, FallsToTheKneesEndOnAllFours) {
     EXPECT_GT(t10 - t90, 0.25) << "clip " << k;
   }
   EXPECT_GE(seen, 8);
+  // The default corpus has none (the shipped models' corpus), and a share leaves the other
+  // falls as they were.
+  for (int k = 0; k < 20; ++k) {
+    const sy::SynthClip plain = sy::generate_chain(5, k, {ActionId::FallingDown}, 0);
+    const sy::SynthClip mixed = sy::generate_chain(5, k, {ActionId::FallingDown}, 0, o);
+    EXPECT_NE(plain.segments.back().slots.at("dir"), "knees") << k;
+    if (mixed.segments.back().slots.at("dir") != "knees") EXPECT_EQ(plain.joints.positions, mixed.joints.positions) << k;
+  }
 }
 
 TEST(SynthGenerator, SitDownsEndSeatedWithHipsFlexed) {

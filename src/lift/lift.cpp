@@ -430,10 +430,11 @@ Motion resample_root_relative(const SlotGrid& g, const LiftOptions& o) {
 // Foot contacts from the image (step 3's cues): a foot is planted at output frame t when its
 // ankle and toe both stand still in the image over [t − k, t + k] (k = contact_half_window),
 // measured in box diagonals per second, with both joints seen (confidence ≥
-// contact_min_confidence) and the box valid throughout. Without contacts the trajectory's
-// height is the CVAE's alone, and on short real clips it sank while the person stood
-// (docs/benchmark.md, issue #20); with them the root's steps follow the planted feet
-// (trajectory/cues.hpp, foot locking). A still camera is assumed, as everywhere in step 3.
+// contact_min_confidence) and the box valid throughout. With them the root's steps follow the
+// planted feet (trajectory/cues.hpp, foot locking); without, the steps are the CVAE's. Off by
+// default (LiftOptions::contact_speed_diag_per_s = 0): measured on the real-video tuning split
+// it did not pay (docs/benchmark.md, issue #20). A still camera is assumed, as everywhere in
+// step 3.
 void foot_contacts(trajectory::ImageCues& cues, const std::vector<double>& feet, const Motion& out,
                    const LiftOptions& o) {
   const std::int64_t T = out.frames(), k = o.contact_half_window;

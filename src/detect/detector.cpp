@@ -445,17 +445,31 @@ std::vector<std::pair<std::int64_t, std::int64_t>> Detector::checked_plan(const 
   return plan;
 }
 
+namespace {
+
+// The describer's direction-guard exclusions, window by window, into the verdict.
+void put_excluded_words(ClipVerdict& v, std::vector<std::vector<std::string>>& excluded) {
+  for (std::size_t i = 0; i < v.windows.size() && i < excluded.size(); ++i)
+    v.windows[i].excluded_words = std::move(excluded[i]);
+}
+
+}  // namespace
+
 ClipVerdict Detector::judge_features(const motion::Features& f, const Motion* joints) const {
   const auto plan = checked_plan(f);
   std::vector<std::string> texts;
   std::vector<std::vector<int>> toks;
+  std::vector<std::vector<std::string>> excluded;
   if (impl_->describer) {
     for (auto& w : impl_->describer->describe(f, plan)) {
       texts.push_back(std::move(w.text));
       toks.push_back(std::move(w.tokens));
+      excluded.push_back(std::move(w.excluded_words));
     }
   }
-  return impl_->run(&f, plan, texts, toks, f.frames, joints);
+  ClipVerdict v = impl_->run(&f, plan, texts, toks, f.frames, joints);
+  put_excluded_words(v, excluded);
+  return v;
 }
 
 namespace {
@@ -525,13 +539,16 @@ std::vector<Detector::JudgeOutcome> Detector::judge_many(const std::vector<Judge
     if (!ok[k]) continue;
     std::vector<std::string> texts;
     std::vector<std::vector<int>> toks;
+    std::vector<std::vector<std::string>> excluded;
     if (impl_->describer)
       for (std::size_t w = 0; w < plans[k].size(); ++w, ++next) {
         texts.push_back(std::move(described[next].text));
         toks.push_back(std::move(described[next].tokens));
+        excluded.push_back(std::move(described[next].excluded_words));
       }
     try {
       out[k].verdict = impl_->run(&features[k], plans[k], texts, toks, features[k].frames, requests[k].joints);
+      put_excluded_words(out[k].verdict, excluded);
     } catch (const InputError& e) {
       out[k].input_error = e.what();
       continue;

@@ -113,6 +113,9 @@ struct WindowVerdict {
   double start_s = 0, end_s = 0;
   std::string description;   // M2T sentence ("" when no describer was available)
   std::vector<int> tokens;   // VQ-VAE codes of the window (empty when not tokenised)
+  // Words the describer kept out because the body only goes down in the window (its direction
+  // guard, language/describer.hpp); empty when none were.
+  std::vector<std::string> excluded_words;
   Verdict verdict;
   std::string backend;       // who answered this window
   std::string error;         // why the requested backend did not answer ("" = it did)

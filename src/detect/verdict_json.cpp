@@ -37,6 +37,7 @@ nlohmann::ordered_json window_json(const WindowVerdict& w) {
   j["start_s"] = round_time(w.start_s);
   j["end_s"] = round_time(w.end_s);
   j["description"] = w.description;
+  if (!w.excluded_words.empty()) j["excluded_words"] = w.excluded_words;
   put_verdict_fields(j, w.verdict);
   j["explanation"] = w.verdict.explanation;
   if (!w.verdict.evidence.empty()) j["evidence"] = w.verdict.evidence;

@@ -25,7 +25,7 @@ WindowDescriber WindowDescriber::load(const std::string& m2t_dir, const std::str
 std::vector<WindowText> WindowDescriber::describe(const motion::Features& features,
                                                   const std::vector<std::pair<std::int64_t, std::int64_t>>& windows) const {
   std::vector<WindowText> out;
-  for (auto& w : impl_->d.describe_rows(features, windows)) out.push_back({std::move(w.text), std::move(w.tokens)});
+  for (auto& w : impl_->d.describe_rows(features, windows)) out.push_back({std::move(w.text), std::move(w.tokens), std::move(w.excluded_words)});
   return out;
 }
 
@@ -53,7 +53,7 @@ std::vector<WindowText> WindowDescriber::describe_together(const std::vector<Req
   for (const auto& r : requests) windows.push_back({r.features, r.begin, r.end});
   std::vector<WindowText> out;
   out.reserve(requests.size());
-  for (auto& w : impl_->d.describe_windows(windows)) out.push_back({std::move(w.text), std::move(w.tokens)});
+  for (auto& w : impl_->d.describe_windows(windows)) out.push_back({std::move(w.text), std::move(w.tokens), std::move(w.excluded_words)});
   return out;
 }
 

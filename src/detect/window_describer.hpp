@@ -22,6 +22,7 @@ namespace oad2d::detect {
 struct WindowText {
   std::string text;
   std::vector<int> tokens;  // motion codes
+  std::vector<std::string> excluded_words;  // kept out by the describer's direction guard
 };
 
 class WindowDescriber {

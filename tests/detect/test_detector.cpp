@@ -27,6 +27,8 @@
 #include "oad2d/detect/verdict_json.hpp"
 #include "oad2d/train/detect_file.hpp"
 #include "oad2d/detect/evidence.hpp"
+#include "oad2d/language/m2t_model.hpp"
+#include "oad2d/language/vocabulary.hpp"
 #include "oad2d/detect/text_classifier.hpp"
 #include "support/test_support.hpp"
 
@@ -470,4 +472,52 @@ TEST(Detector, JudgeManyGivesEachMotionWhatJudgeGivesIt) {
     EXPECT_EQ(features[k].data, alone_features.data) << k;
   }
   EXPECT_TRUE(det.judge_many({}).empty());
+}
+
+// The describer's direction guard reaches the verdict (issue #20): a window whose body only
+// goes down and whose first words rose carries the words kept out, in its JSON too. Fresh M2T
+// models whose words are mostly rising lemmas make such first words; a generated sit-down only
+// goes down.
+TEST(Detector, WordsKeptOutOfADescentAreInTheWindowVerdict) {
+  oad2d::test::TempDir tmp;
+  const auto made = oad2d::test::make_tiny_corpus_and_vqvae(tmp.file("synth"), tmp.file("vq"), 6, 3);
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  const auto sit = oad2d::synth::generate_chain(4, 0, {oad2d::synth::ActionId::SitDown}, 0);
+  const auto features = oad2d::motion::compute_features(sit.joints);
+  const std::vector<oad2d::language::TaggedWords> caps = {
+      oad2d::language::split_tagged_tokens({"a/DET", "person/NOUN", "rise/VERB", "stand/VERB", "up/ADP"}),
+      oad2d::language::split_tagged_tokens({"a/DET", "person/NOUN", "get/VERB", "jump/VERB", "sit/VERB", "down/ADP"})};
+  const auto vocab = oad2d::language::Vocabulary::build(caps);
+  const std::string text_dir = make_text_model(tmp);
+  int guarded = 0;
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    oad2d::language::M2TConfig c;
+    c.motion_codes = 32;
+    c.d_model = 32;
+    c.heads = 4;
+    c.encoder_layers = c.decoder_layers = 1;
+    c.ffn = 48;
+    c.max_motion_len = 64;
+    c.max_text_len = 8;
+    c.vocab_size = vocab.size();
+    const std::string m2t = tmp.file("m2t-" + std::to_string(seed));
+    fs::create_directories(m2t);
+    oad2d::language::M2TModel(c, vocab, seed).save(m2t + "/model.pt", {{"seed", seed}});
+    auto o = text_options(text_dir);
+    o.describe = true;
+    o.m2t_dir = m2t;
+    o.vqvae_dir = tmp.file("vq");
+    const auto v = d::Detector::load(o).judge(features);
+    for (const auto& w : v.windows) {
+      const auto j = d::window_json(w);
+      EXPECT_EQ(j.contains("excluded_words"), !w.excluded_words.empty());
+      if (w.excluded_words.empty()) continue;
+      ++guarded;
+      const std::vector<std::string> in_json = j["excluded_words"];
+      EXPECT_EQ(in_json, w.excluded_words);
+      for (const char* rising : {"rise", "stand", "get", "jump", "leap"})
+        EXPECT_EQ(w.description.find(rising), std::string::npos) << w.description;
+    }
+  }
+  EXPECT_GT(guarded, 0);
 }

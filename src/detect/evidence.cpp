@@ -157,8 +157,7 @@ bool MotionEvidence::resting_pose(const std::vector<double>& dist, double radius
 double MotionEvidence::standing_median(const std::vector<double>& per_frame, double fallback) const {
   std::vector<double> standing;
   for (std::size_t t = 0; t < per_frame.size(); ++t)
-    if (trunk_seen_[t] && trunk_tilt_deg_[t] < p_.upright_tilt_deg && pelvis_height_[t] > p_.upright_pelvis_m)
-      standing.push_back(per_frame[t]);
+    if (upright(static_cast<std::int64_t>(t))) standing.push_back(per_frame[t]);
   if (static_cast<double>(standing.size()) < p_.standing_min_s * fps_) return fallback;
   return upper_median(std::move(standing));
 }

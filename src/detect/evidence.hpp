@@ -190,7 +190,7 @@ class MotionEvidence {
   std::optional<double> trunk_sway_deg(std::int64_t begin, std::int64_t end) const;
   // A tilted trunk's "down" pelvis height for this person (EvidenceParams::down_tilt_*).
   double tilted_down_pelvis() const;
-  // Median of `per_frame` over the seen upright frames; `fallback` with under standing_min_s of them.
+  // Median of `per_frame` over the upright() frames; `fallback` with under standing_min_s of them.
   double standing_median(const std::vector<double>& per_frame, double fallback) const;
   // True when the track is long enough to have a baseline and dist < radius in at least half
   // of its frames: then that hand pose is the person's rest, not a sign.

@@ -434,11 +434,10 @@ Motion resample_root_relative(const SlotGrid& g, const LiftOptions& o) {
 // planted feet (trajectory/cues.hpp, foot locking); without, the steps are the CVAE's. Off by
 // default (LiftOptions::contact_speed_diag_per_s = 0): measured on the real-video tuning split
 // it did not pay (docs/benchmark.md, issue #20). A still camera is assumed, as everywhere in
-// step 3.
+// step 3. Called only with contacts on (contact_speed_diag_per_s > 0).
 void foot_contacts(trajectory::ImageCues& cues, const std::vector<double>& feet, const Motion& out,
                    const LiftOptions& o) {
   const std::int64_t T = out.frames(), k = o.contact_half_window;
-  if (!(o.contact_speed_diag_per_s > 0)) return;
   for (std::int64_t t = k; t + k < T; ++t) {
     const trajectory::ImageCue& a = cues.frames[t - k];
     const trajectory::ImageCue& b = cues.frames[t + k];
@@ -464,7 +463,8 @@ void per_output_frame(LiftedSegment& seg, const SlotGrid& g, const Motion& out, 
   seg.bridged.assign(T, 0);
   seg.motion.frame_confidence.assign(T, 0.0f);
   if (cues_possible) seg.cues.frames.resize(T);
-  std::vector<double> feet(cues_possible ? T * 8 : 0, 0.0);  // output frames × kFootJoints × (x, y)
+  const bool contacts = cues_possible && o.contact_speed_diag_per_s > 0;
+  std::vector<double> feet(contacts ? T * 8 : 0, 0.0);  // output frames × kFootJoints × (x, y)
   for (std::int64_t t = 0; t < T; ++t) {
     double fc = 0;
     for (int j = 0; j < kJ; ++j) fc += out.confidence[t * kJ + j];
@@ -483,9 +483,10 @@ void per_output_frame(LiftedSegment& seg, const SlotGrid& g, const Motion& out, 
     c.bbox_w = (1 - u) * g.bw[lo] + u * g.bw[h2];
     c.bbox_h = (1 - u) * g.bh[lo] + u * g.bh[h2];
     c.confidence = seg.motion.frame_confidence[t];
-    for (int i = 0; i < 8; ++i) feet[t * 8 + i] = (1 - u) * g.feet[lo * 8 + i] + u * g.feet[h2 * 8 + i];
+    if (contacts)
+      for (int i = 0; i < 8; ++i) feet[t * 8 + i] = (1 - u) * g.feet[lo * 8 + i] + u * g.feet[h2 * 8 + i];
   }
-  if (cues_possible) foot_contacts(seg.cues, feet, out, o);
+  if (contacts) foot_contacts(seg.cues, feet, out, o);
 }
 
 }  // namespace

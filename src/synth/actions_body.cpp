@@ -510,9 +510,11 @@ Segment make_fall(const Ctx& c, Rng& r, const Stance& st) {
   // The choice is a hash of the generator's next output, read from a copy, so the other falls
   // draw exactly what they drew before this kind existed (the corpus changes only where a fall
   // became one onto the knees).
-  Rng peek = r;
-  const double u_knees = static_cast<double>(splitmix64(peek.bits() ^ 0x6b6e656573ULL) >> 11) * 0x1.0p-53;
-  if (u_knees < c.knee_fall_share) return make_fall_to_knees(c, r, st);
+  if (c.knee_fall_share > 0) {
+    Rng peek = r;
+    const double u_knees = static_cast<double>(splitmix64(peek.bits() ^ 0x6b6e656573ULL) >> 11) * 0x1.0p-53;
+    if (u_knees < c.knee_fall_share) return make_fall_to_knees(c, r, st);
+  }
   const Body& b = *c.body;
   const Style& S = *c.style;
   const double u = r.uniform();

@@ -27,9 +27,8 @@
 #include "oad2d/detect/verdict_json.hpp"
 #include "oad2d/train/detect_file.hpp"
 #include "oad2d/detect/evidence.hpp"
-#include "oad2d/language/m2t_model.hpp"
-#include "oad2d/language/vocabulary.hpp"
 #include "oad2d/detect/text_classifier.hpp"
+#include "support/rising_m2t.hpp"
 #include "support/test_support.hpp"
 
 namespace d = oad2d::detect;
@@ -484,28 +483,12 @@ TEST(Detector, WordsKeptOutOfADescentAreInTheWindowVerdict) {
   ASSERT_EQ(made.exit_code, 0) << made.err;
   const auto sit = oad2d::synth::generate_chain(4, 0, {oad2d::synth::ActionId::SitDown}, 0);
   const auto features = oad2d::motion::compute_features(sit.joints);
-  const std::vector<oad2d::language::TaggedWords> caps = {
-      oad2d::language::split_tagged_tokens({"a/DET", "person/NOUN", "rise/VERB", "stand/VERB", "up/ADP"}),
-      oad2d::language::split_tagged_tokens({"a/DET", "person/NOUN", "get/VERB", "jump/VERB", "sit/VERB", "down/ADP"})};
-  const auto vocab = oad2d::language::Vocabulary::build(caps);
   const std::string text_dir = make_text_model(tmp);
   int guarded = 0;
   for (std::uint64_t seed = 1; seed <= 12; ++seed) {
-    oad2d::language::M2TConfig c;
-    c.motion_codes = 32;
-    c.d_model = 32;
-    c.heads = 4;
-    c.encoder_layers = c.decoder_layers = 1;
-    c.ffn = 48;
-    c.max_motion_len = 64;
-    c.max_text_len = 8;
-    c.vocab_size = vocab.size();
-    const std::string m2t = tmp.file("m2t-" + std::to_string(seed));
-    fs::create_directories(m2t);
-    oad2d::language::M2TModel(c, vocab, seed).save(m2t + "/model.pt", {{"seed", seed}});
     auto o = text_options(text_dir);
     o.describe = true;
-    o.m2t_dir = m2t;
+    o.m2t_dir = oad2d::test::save_rising_m2t(tmp.file("m2t-" + std::to_string(seed)), seed);
     o.vqvae_dir = tmp.file("vq");
     const auto v = d::Detector::load(o).judge(features);
     for (const auto& w : v.windows) {

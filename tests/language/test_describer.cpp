@@ -18,6 +18,7 @@
 #include "oad2d/motion/windows.hpp"
 #include "oad2d/nn/checkpoint.hpp"
 #include "oad2d/tokens/vqvae.hpp"
+#include "support/rising_m2t.hpp"
 #include "support/test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -204,28 +205,13 @@ TEST_F(DescriberTest, ADescentIsNeverDescribedAsRising) {
   ASSERT_TRUE(lang::only_descends(c_down.drop_m, c_down.rise_m)) << c_down.drop_m << " " << c_down.rise_m;
   ASSERT_FALSE(lang::only_descends(c_up.drop_m, c_up.rise_m)) << c_up.drop_m << " " << c_up.rise_m;
 
-  const std::vector<lang::TaggedWords> caps = {
-      lang::split_tagged_tokens({"a/DET", "person/NOUN", "rise/VERB", "stand/VERB", "up/ADP"}),
-      lang::split_tagged_tokens({"a/DET", "person/NOUN", "get/VERB", "jump/VERB", "sit/VERB", "down/ADP"})};
   auto is_rising = [](const std::string& w) {
     const auto& r = lang::rising_lemmas();
     return std::find(r.begin(), r.end(), w) != r.end();
   };
   int contradicted = 0;
   for (std::uint64_t seed = 1; seed <= 12; ++seed) {
-    const std::string dir = dir_->file("rising-" + std::to_string(seed));
-    lang::M2TConfig c;
-    c.motion_codes = 32;
-    c.d_model = 32;
-    c.heads = 4;
-    c.encoder_layers = c.decoder_layers = 1;
-    c.ffn = 48;
-    c.max_motion_len = 64;
-    c.max_text_len = 8;
-    const auto vocab = lang::Vocabulary::build(caps);
-    c.vocab_size = vocab.size();
-    fs::create_directories(dir);
-    lang::M2TModel(c, vocab, seed).save(dir + "/model.pt", {{"seed", seed}});
+    const std::string dir = oad2d::test::save_rising_m2t(dir_->file("rising-" + std::to_string(seed)), seed);
     auto d = lang::Describer::load(dir, vq_);
     d.set_direction_guard(false);
     const auto free_down = d.describe(down, 0, 0).at(0), free_up = d.describe(up, 0, 0).at(0);

@@ -77,7 +77,7 @@ struct WindowDescription {
 };
 
 // The direction guard's limits and words. Where the numbers come from (synthetic corpus, 4-s
-// windows every 2 s, docs/models.md "Direction"): a descent-only window is 0 of 44 stand-up
+// windows every 2 s, scripts/descent_windows.py, docs/models.md "Direction"): a descent-only window is 0 of 44 stand-up
 // windows and 0 of 45 jump windows, against 0.88 of the falls' and 0.94 of the sit-downs'; a
 // walk's bob climbs at most 0.17 m, so it is never descent-only either.
 constexpr double kDescentDropM = 0.25;  // metres the pelvis must drop ...
